@@ -565,8 +565,11 @@ def host(native_fmus, tmp_path_factory):
     return native.build_host(tmp_path_factory.mktemp("host") / "host")
 
 
-def binary(native_fmus, name):
-    return next(Path(unzipped(native_fmus[name])).glob("binaries/*/FixedTimeSMC.so"))
+def binary(native_fmus, name, platform=native.platforms.NATIVE):
+    """The FMU's binary for `platform` (this machine's by default), unpacked."""
+    version = 2 if name == FMI2 else 3
+    return (Path(unzipped(native_fmus[name])) / "binaries" / platform.folder(version)
+            / f"FixedTimeSMC{platform.ext}")
 
 
 NO_PYTHON_ENV = {"PATH": "/usr/bin:/bin", "LC_ALL": "C"}
@@ -630,7 +633,7 @@ def test_sources_build_with_fmpy_and_run(native_fmus, tmp_path):
     for name, version in ((FMI2, 2), (FMI3, 3)):
         d = tmp_path / name
         shutil.copytree(unzipped(native_fmus[name]), d)
-        so = next(d.glob("binaries/*/FixedTimeSMC.so"))
+        so = d / "binaries" / native.PLATFORM[version] / "FixedTimeSMC.so"
         so.unlink()
         (tmp_path / f"build-{version}").mkdir()
         build_platform_binary(d, build_dir=tmp_path / f"build-{version}")

@@ -137,10 +137,21 @@ def cmd_reproduce(args):
 
 
 def cmd_build(args):
-    from . import fmubuild
+    from . import fmubuild, platforms
     from pathlib import Path
     out = Path(args.out) if args.out else fmubuild.DEFAULT_OUT
-    built = fmubuild.build(out, log=lambda s: print(s, file=sys.stderr))
+    def log(line):
+        print(line, file=sys.stderr)
+    targets = None                      # every platform whose compiler is found
+    if args.platforms is not None:
+        try:
+            targets = platforms.available([n for n in args.platforms.split(",") if n], log)
+        except (ValueError, RuntimeError) as exc:
+            raise UsageError(f"--platforms: {exc}") from None
+        if not any(p.fmi2 for p in targets):
+            raise UsageError("--platforms: the FMI 2.0 FMU needs x86_64-linux or "
+                             "x86_64-windows (FMI 2.0 has no aarch64-linux folder)")
+    built = fmubuild.build(out, log=log, platforms=targets)
     for path in built.values():
         print(path)
 
@@ -322,6 +333,11 @@ def build_parser():
     s = sub.add_parser("build", help="build the FMUs (the controller native FMI 2.0 and 3.0 "
                        "and pythonfmu, Manipulator, Reference) and ClosedLoop.ssp")
     s.add_argument("--out", default=None, metavar="DIR", help="output folder (default build/out)")
+    s.add_argument("--platforms", default=None, metavar="LIST",
+                   help="comma-separated platforms of the native FMUs' binaries: "
+                        "x86_64-linux (linux64), x86_64-windows (win64), aarch64-linux "
+                        "(FMI 3.0 only); default: every one whose compiler is found, with "
+                        "a line for each one skipped")
     s.set_defaults(func=cmd_build)
 
     s = sub.add_parser("validate", help="tube comparison of a result trace against a "

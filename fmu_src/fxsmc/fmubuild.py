@@ -18,8 +18,9 @@ FACES = {
 }
 
 
-def build(out=DEFAULT_OUT, log=print):
-    """Build every FMU into `out`; returns {name: path}."""
+def build(out=DEFAULT_OUT, log=print, platforms=None):
+    """Build every FMU into `out` (the native ones for `platforms`, fxsmc.platforms rows;
+    default: all whose compiler is found); returns {name: path}."""
     from pythonfmu.builder import FmuBuilder
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -33,7 +34,7 @@ def build(out=DEFAULT_OUT, log=print):
             log(f"build: {name}.fmu")
             built[name] = Path(FmuBuilder.build_FMU(script, dest=out / f"{name}.fmu",
                                                     project_files=[clean]))
-    built.update(native.build_native(out, log=log))
+    built.update(native.build_native(out, log=log, targets=platforms))
     log("build: ClosedLoop.ssp")
     built["ClosedLoop"] = ssp.pack(out / "ClosedLoop.ssp", built, ROOT / "ssp")
     return built

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from xml.etree.ElementTree import Element, SubElement, indent, tostring
 
-from . import __version__, parameters
+from . import __version__, parameters, platforms
 from .fmi import UNITS
 from .interface import (CONTROLLER_INPUTS, CONTROLLER_OUTPUTS, CONTROLLER_ROWS,
                         CONTROLLER_TUNABLE)
@@ -31,7 +31,8 @@ HEADER = "fxsmc_variables.h"
 COMMON_SOURCES = ("model.h", "model.c", "fmu.h", "fmu.c")
 FRONT = {2: "fmi2.c", 3: "fmi3.c"}
 FMU_NAME = {2: "FixedTimeSMC-native", 3: "FixedTimeSMC-fmi3"}
-PLATFORM = {2: "linux64", 3: "x86_64-linux"}
+# The binaries/ folder of this machine's platform (all platforms: fxsmc.platforms).
+PLATFORM = {2: platforms.NATIVE.fmi2, 3: platforms.NATIVE.fmi3}
 DESCRIPTION = ("Fixed-time sliding-mode controller with a fixed-time disturbance observer "
                "(Chen & Krasnov 2025, corrected), sampled at every communication point; "
                "native C99")
@@ -39,12 +40,9 @@ LOG_CATEGORIES = (("logStatusError", "error messages (always sent)"),
                   ("logCalls", "every FMI call (only when enabled by setDebugLogging)"))
 # The C code maps the position of the controller's name in this tuple to its law.
 C_LAW_ORDER = ("proposed", "proposed-as-printed", "proposed-discontinuous", "li", "liu")
-# -ffp-contract=off: no fused multiply-add, so that every + and * rounds as in CPython.
-# -fvisibility=hidden: only the FMI API is exported, so the FMI 2 and FMI 3 binaries (or
-# two copies of either) never bind each other's internals when loaded into one process.
-CFLAGS = ("-std=c99", "-pedantic", "-Wall", "-Wextra", "-Werror", "-O2", "-fPIC",
-          "-fvisibility=hidden", "-ffp-contract=off")
-LDFLAGS = ("-shared", "-Wl,-z,defs", "-lm")
+# The compiler flags (-ffp-contract=off: every + and * rounds as in CPython;
+# -fvisibility=hidden: the FMI 2 and FMI 3 binaries never bind each other's internals)
+# are fxsmc.platforms', the same on every platform.
 
 
 @dataclass(frozen=True)
@@ -300,12 +298,11 @@ def _zip(path, files):
             z.writestr(info, files[name])
 
 
-def compile_binary(src_dir, fmi_version, out_path, cc="gcc"):
-    """Compile the FMU's shared library from the sources in src_dir (with the generated
-    header); relative file names and no debug info keep the binary reproducible."""
-    cmd = [cc, *CFLAGS, "-I.", f"-I{_fmi_headers()}", *_c_sources(fmi_version),
-           "-o", str(out_path), *LDFLAGS]
-    subprocess.run(cmd, cwd=src_dir, check=True, capture_output=True, text=True)
+def compile_binary(src_dir, fmi_version, out_path, platform=platforms.NATIVE):
+    """Compile the FMU's shared library for `platform` from the sources in src_dir (with the
+    generated header); relative file names and no debug info keep the binary reproducible."""
+    platforms.compile_shared(platform, src_dir, _c_sources(fmi_version), out_path,
+                             include_dirs=[_fmi_headers()])
 
 
 def sources(fmi_version):
@@ -320,27 +317,36 @@ def sources(fmi_version):
     return files, (md2 if fmi_version == 2 else md3)
 
 
-def build_native(out, log=print):
+def build_native(out, log=print, targets=None):
     """Compile and pack build/out/FixedTimeSMC-native.fmu (FMI 2.0 CS) and
-    FixedTimeSMC-fmi3.fmu (FMI 3.0 CS) into `out`; returns {name: path}."""
+    FixedTimeSMC-fmi3.fmu (FMI 3.0 CS) into `out`, with a binary for each platform (a list
+    of fxsmc.platforms.Platform; default: every one whose compiler is found, a line logged
+    for each one skipped) that has a folder in that FMI version; returns {name: path}."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    if targets is None:
+        targets = platforms.available(log=log)
     built = {}
     for fmi_version in (2, 3):
         name = FMU_NAME[fmi_version]
-        log(f"build: {name}.fmu (FMI {fmi_version}.0, native)")
+        these = [p for p in targets if p.folder(fmi_version)]
+        if not these:
+            raise RuntimeError(f"{name}: none of the platforms "
+                               f"{', '.join(p.name for p in targets)} exists in FMI "
+                               f"{fmi_version}.0")
+        log(f"build: {name}.fmu (FMI {fmi_version}.0, native: "
+            f"{', '.join(p.folder(fmi_version) for p in these)})")
         src, md = sources(fmi_version)
         with tempfile.TemporaryDirectory(prefix="fxsmc-native-") as tmp:
             tmp = Path(tmp)
             for n, data in src.items():
                 (tmp / n).write_bytes(data)
-            so = tmp / f"{MODEL_IDENTIFIER}.so"
-            try:
-                compile_binary(tmp, fmi_version, so.name)
-            except subprocess.CalledProcessError as exc:
-                raise RuntimeError(f"gcc failed for {name}:\n{exc.stderr}") from None
-            files = {"modelDescription.xml": md,
-                     f"binaries/{PLATFORM[fmi_version]}/{MODEL_IDENTIFIER}.so": so.read_bytes()}
+            files = {"modelDescription.xml": md}
+            for p in these:
+                lib = Path(p.name) / f"{MODEL_IDENTIFIER}{p.ext}"
+                (tmp / p.name).mkdir()
+                compile_binary(tmp, fmi_version, lib, p)
+                files[f"binaries/{p.folder(fmi_version)}/{lib.name}"] = (tmp / lib).read_bytes()
             files.update({f"sources/{n}": data for n, data in src.items()})
             path = out / f"{name}.fmu"
             tmp_fmu = tmp / path.name
@@ -353,30 +359,24 @@ def build_native(out, log=print):
 HOST = ROOT / "tests" / "host" / "host.c"
 
 
-def build_host(out):
-    """tests/host/host.c (the C host with no Python) compiled against the FMI headers and the
-    generated variable header into the file `out`; returns its path."""
-    out = Path(out)
+def build_host(out, platform=platforms.NATIVE):
+    """tests/host/host.c (the C host with no Python) compiled for `platform` against the FMI
+    headers and the generated variable header into the file `out` (+ .exe on Windows);
+    returns its path."""
     md2, guid = model_description_fmi2()
     md3, token = model_description_fmi3()
     with tempfile.TemporaryDirectory(prefix="fxsmc-host-") as tmp:
         (Path(tmp) / HEADER).write_text(variable_header(guid, token))
-        cmd = ["gcc", "-std=c99", "-pedantic", "-Wall", "-Wextra", "-Werror", "-O2",
-               "-ffp-contract=off", f"-I{_fmi_headers()}", f"-I{tmp}", str(HOST), "-o",
-               str(out), "-ldl", "-lm"]
-        try:
-            subprocess.run(cmd, check=True, capture_output=True, text=True)
-        except subprocess.CalledProcessError as exc:
-            raise RuntimeError(f"gcc failed for the C host:\n{exc.stderr}") from None
-    return out
+        return platforms.compile_executable(platform, HOST, out,
+                                            include_dirs=[_fmi_headers(), tmp])
 
 
 def needs_build(out):
     """True when a native FMU is missing or older than the C sources or this generator."""
     out = Path(out)
-    inputs = list(SOURCES.iterdir()) + [Path(__file__), ROOT / "fmu_src" / "fxsmc" /
-                                        "parameters.py", ROOT / "fmu_src" / "fxsmc" /
-                                        "interface.py"]
+    inputs = list(SOURCES.iterdir()) + [Path(__file__), Path(platforms.__file__),
+                                        ROOT / "fmu_src" / "fxsmc" / "parameters.py",
+                                        ROOT / "fmu_src" / "fxsmc" / "interface.py"]
     newest = max(os.path.getmtime(p) for p in inputs)
     return any(not (out / f"{n}.fmu").exists() or os.path.getmtime(out / f"{n}.fmu") < newest
                for n in FMU_NAME.values())

@@ -1,20 +1,28 @@
 /* host.c: a small FMI host in C99 for the native FixedTimeSMC FMU, with no Python anywhere.
 
-   It dlopens the FMU's shared library and, against a C port of the in-process plant
+   Portable: POSIX (dlopen) and Windows (LoadLibrary), cross-built for each platform the FMUs
+   ship (fxsmc.platforms), run natively, under wine or under qemu. It loads the FMU's shared
+   library and, against a C port of the in-process plant
    (fxsmc.plant.Manipulator.advance, RK4 with u held over each step, split at the
    disturbance's jumps) and the time sampling of fxsmc.simulate.run, runs Example 1, case 1.
 
-     host trace <fmi2 .so> <out.csv>      closed loop 0..10 s, 1 ms; CSV trace with the columns
-                                          of fxsmc.simulate.COLUMNS, one row per step (10001)
-     host bench <fmi2 .so> [repeats]      µs per set + doStep + get (median over chunks)
-     host check <fmi2 .so> <fmi3 .so>     error paths, FMU states and a 200-step loop of both
-                                          FMUs in one process; exit code 0 if all as expected
-                                          (the tests run this one under valgrind)
+     host trace <lib> <out.csv>           closed loop 0..10 s, 1 ms; CSV trace with the columns
+                                          of fxsmc.simulate.COLUMNS, one row per step (10001);
+                                          lib is an FMI 2.0 or FMI 3.0 binary (found by its API)
+     host bench <fmi2 lib> [repeats]      µs per set + doStep + get (median over chunks)
+     host check <fmi2 lib|-> <fmi3 lib|-> error paths, FMU states and a 200-step loop of both
+                                          FMUs in one process (or of the one given: "-" for
+                                          a version the platform has no binary of); exit code
+                                          0 if all as expected (the tests run it under valgrind)
 
    Value references come from the FMU's generated header (sources/fxsmc_variables.h). */
 #define _POSIX_C_SOURCE 200809L
 
+#ifdef _WIN32
+#include <windows.h>
+#else
 #include <dlfcn.h>
+#endif
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -120,7 +128,38 @@ static void advance(double *q, double *qd, double t, double h, double u)
     }
 }
 
-/* -- loading the FMUs ------------------------------------------------------------------------- */
+/* -- loading the FMUs: the platform shim ----------------------------------------------------- */
+#ifdef _WIN32
+static void *open_library(const char *path)
+{
+    HMODULE lib = LoadLibraryA(path);
+    if (lib == NULL) {
+        fprintf(stderr, "host: cannot load %s: error %lu\n", path, (unsigned long)GetLastError());
+        exit(2);
+    }
+    return (void *)lib;
+}
+
+/* A function of the library, or NULL. */
+static void (*find_sym(void *lib, const char *name))(void)
+{
+    FARPROC p = GetProcAddress((HMODULE)lib, name);
+    void (*f)(void) = NULL;
+    if (p != NULL)
+        memcpy(&f, &p, sizeof f);
+    return f;
+}
+
+static void close_library(void *lib) { FreeLibrary((HMODULE)lib); }
+
+static double now(void)
+{
+    LARGE_INTEGER t, freq;
+    QueryPerformanceCounter(&t);
+    QueryPerformanceFrequency(&freq);
+    return (double)t.QuadPart / (double)freq.QuadPart;
+}
+#else
 static void *open_library(const char *path)
 {
     void *lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
@@ -131,15 +170,32 @@ static void *open_library(const char *path)
     return lib;
 }
 
-static void (*sym(void *lib, const char *name))(void)
+static void (*find_sym(void *lib, const char *name))(void)
 {
     void *p = dlsym(lib, name);
-    void (*f)(void);
-    if (p == NULL) {
+    void (*f)(void) = NULL;
+    if (p != NULL)
+        memcpy(&f, &p, sizeof f);       /* POSIX: object and function pointers agree */
+    return f;
+}
+
+static void close_library(void *lib) { dlclose(lib); }
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+#endif
+
+static void (*sym(void *lib, const char *name))(void)
+{
+    void (*f)(void) = find_sym(lib, name);
+    if (f == NULL) {
         fprintf(stderr, "host: %s not found\n", name);
         exit(2);
     }
-    memcpy(&f, &p, sizeof f);           /* POSIX: object and function pointers agree */
     return f;
 }
 
@@ -227,6 +283,59 @@ static fmi2CallbackFunctions callbacks(Log *log)
     return cb;
 }
 
+typedef struct {
+    void *lib;
+    fmi3InstantiateCoSimulationTYPE *instantiate;
+    fmi3FreeInstanceTYPE *freeInstance;
+    fmi3EnterInitializationModeTYPE *enterInitializationMode;
+    fmi3ExitInitializationModeTYPE *exitInitializationMode;
+    fmi3ResetTYPE *reset;
+    fmi3GetFloat64TYPE *getFloat64;
+    fmi3SetFloat64TYPE *setFloat64;
+    fmi3DoStepTYPE *doStep;
+    fmi3GetFMUStateTYPE *getFMUState;
+    fmi3SetFMUStateTYPE *setFMUState;
+    fmi3FreeFMUStateTYPE *freeFMUState;
+    fmi3SerializedFMUStateSizeTYPE *serializedFMUStateSize;
+    fmi3SerializeFMUStateTYPE *serializeFMUState;
+    fmi3DeserializeFMUStateTYPE *deserializeFMUState;
+    fmi3TerminateTYPE *terminate;
+} Fmi3;
+
+#define LOAD3(api, field, name) api.field = (fmi3##name##TYPE *)sym(api.lib, "fmi3" #name)
+
+static void logger3(fmi3InstanceEnvironment env, fmi3Status status, fmi3String category,
+                    fmi3String message)
+{
+    Log *log = env;
+    (void)category;
+    snprintf(log->last, sizeof log->last, "%s", message);
+    if (status <= fmi3Fatal)
+        log->count[status]++;
+}
+
+static Fmi3 load3(const char *path)
+{
+    Fmi3 api;
+    api.lib = open_library(path);
+    LOAD3(api, instantiate, InstantiateCoSimulation);
+    LOAD3(api, freeInstance, FreeInstance);
+    LOAD3(api, enterInitializationMode, EnterInitializationMode);
+    LOAD3(api, exitInitializationMode, ExitInitializationMode);
+    LOAD3(api, reset, Reset);
+    LOAD3(api, getFloat64, GetFloat64);
+    LOAD3(api, setFloat64, SetFloat64);
+    LOAD3(api, doStep, DoStep);
+    LOAD3(api, getFMUState, GetFMUState);
+    LOAD3(api, setFMUState, SetFMUState);
+    LOAD3(api, freeFMUState, FreeFMUState);
+    LOAD3(api, serializedFMUStateSize, SerializedFMUStateSize);
+    LOAD3(api, serializeFMUState, SerializeFMUState);
+    LOAD3(api, deserializeFMUState, DeserializeFMUState);
+    LOAD3(api, terminate, Terminate);
+    return api;
+}
+
 static const fmi2ValueReference VR_IN[7] = {VR_q, VR_qd, VR_q_ref, VR_qd_ref, VR_qdd_ref, VR_f,
                                             VR_u_applied};
 static const fmi2ValueReference VR_OUT[5] = {VR_u, VR_S, VR_e1, VR_e2, VR_d_hat};
@@ -251,15 +360,21 @@ typedef struct {
     double u_applied;           /* what the plant integrated over the last step */
 } Loop;
 
-static int loop_step(const Fmi2 *api, fmi2Component c, Loop *L, long k, double h,
-                     double in[7], double out[5])
+/* The controller's inputs (VR_IN order) of the loop's state. */
+static void loop_inputs(const Loop *L, double in[7])
 {
-    double t = (double)k * h;
     reference(L->t_sample, &in[2], &in[3], &in[4]);
     in[0] = L->q;
     in[1] = L->qd;
     in[5] = f_nominal(L->q, L->qd);
     in[6] = L->u_applied;
+}
+
+static int loop_step(const Fmi2 *api, fmi2Component c, Loop *L, long k, double h,
+                     double in[7], double out[5])
+{
+    double t = (double)k * h;
+    loop_inputs(L, in);
     if (api->setReal(c, VR_IN, 7, in) != fmi2OK || api->doStep(c, t, h, fmi2True) != fmi2OK
         || api->getReal(c, VR_OUT, 5, out) != fmi2OK)
         return -1;
@@ -274,6 +389,19 @@ static void loop_advance(Loop *L, long k, double h, double u)
     L->t_sample = t + h;
 }
 
+#ifdef _WIN32
+/* A Windows process: a Python DLL would be one of its loaded modules. */
+static int python_loaded(void)
+{
+    char name[32];
+    int minor, found = GetModuleHandleA("python3.dll") != NULL;
+    for (minor = 6; minor < 20; minor++) {
+        snprintf(name, sizeof name, "python3%d.dll", minor);
+        found = found || GetModuleHandleA(name) != NULL;
+    }
+    return found;
+}
+#else
 static int python_loaded(void)
 {
     char line[4096];
@@ -287,32 +415,93 @@ static int python_loaded(void)
     fclose(maps);
     return found;
 }
+#endif
 
 /* -- trace ------------------------------------------------------------------------------------ */
+/* The controller in either FMI version: which one, from the functions the library exports. */
+typedef struct {
+    int version;
+    Fmi2 api2;
+    fmi2CallbackFunctions cb;
+    fmi2Component c2;
+    Fmi3 api3;
+    fmi3Instance c3;
+    Log log;
+} Controller;
+
+static void controller_start(Controller *ctl, const char *path)
+{
+    void *lib = open_library(path);
+    ctl->version = find_sym(lib, "fmi3InstantiateCoSimulation") != NULL ? 3 : 2;
+    close_library(lib);
+    memset(&ctl->log, 0, sizeof ctl->log);
+    if (ctl->version == 2) {
+        ctl->api2 = load2(path);
+        ctl->cb = callbacks(&ctl->log);
+        ctl->c2 = start2(&ctl->api2, &ctl->cb);
+        return;
+    }
+    ctl->api3 = load3(path);
+    ctl->c3 = ctl->api3.instantiate("controller", FX_INSTANTIATION_TOKEN, NULL, fmi3False,
+                                    fmi3False, fmi3False, fmi3False, NULL, 0, &ctl->log,
+                                    logger3, NULL);
+    if (ctl->c3 == NULL
+        || ctl->api3.enterInitializationMode(ctl->c3, fmi3False, 0.0, 0.0, fmi3False, 0.0)
+           != fmi3OK
+        || ctl->api3.exitInitializationMode(ctl->c3) != fmi3OK) {
+        fprintf(stderr, "host: the FMU did not initialize: %s\n", ctl->log.last);
+        exit(1);
+    }
+}
+
+static int controller_step(Controller *ctl, Loop *L, long k, double h, double in[7],
+                           double out[5])
+{
+    fmi3Boolean event, terminate, early;
+    fmi3Float64 last;
+    if (ctl->version == 2)
+        return loop_step(&ctl->api2, ctl->c2, L, k, h, in, out);
+    loop_inputs(L, in);
+    if (ctl->api3.setFloat64(ctl->c3, VR_IN, 7, in, 7) != fmi3OK
+        || ctl->api3.doStep(ctl->c3, (double)k * h, h, fmi3True, &event, &terminate, &early,
+                            &last) != fmi3OK
+        || ctl->api3.getFloat64(ctl->c3, VR_OUT, 5, out, 5) != fmi3OK)
+        return -1;
+    return 0;
+}
+
+static void controller_end(Controller *ctl)
+{
+    if (ctl->version == 2) {
+        ctl->api2.terminate(ctl->c2);
+        ctl->api2.freeInstance(ctl->c2);
+        close_library(ctl->api2.lib);
+    } else {
+        ctl->api3.terminate(ctl->c3);
+        ctl->api3.freeInstance(ctl->c3);
+        close_library(ctl->api3.lib);
+    }
+}
+
 static int trace(const char *so, const char *csv)
 {
     const double h = 1e-3, stop = 10.0;
     const long n = (long)floor(stop / h + 0.5);     /* simulate.steps */
-    Log log;
-    Fmi2 api = load2(so);
-    fmi2CallbackFunctions cb;
-    fmi2Component c;
+    static Controller ctl;
     Loop L = {-1.0, 0.0, 0.0, 0.0};                  /* q0 = -1, qd0 = 0 */
     double in[7], out[5];
     long k;
     int py;
-    FILE *f = fopen(csv, "w");
-    memset(&log, 0, sizeof log);
-    cb = callbacks(&log);
+    FILE *f = fopen(csv, "wb");        /* "\n", not "\r\n", on Windows too */
     if (f == NULL) {
         fprintf(stderr, "host: cannot write %s\n", csv);
         return 2;
     }
-    c = start2(&api, &cb);
+    controller_start(&ctl, so);
     fprintf(f, "time,q,qd,q_ref,e1,e2,S,u,d,d_hat\n");
     for (k = 0; k <= n; k++) {
-        if (loop_step(&api, c, &L, k, h, in, out)) {
-            fprintf(stderr, "host: step %ld failed: %s\n", k, log.last);
+        if (controller_step(&ctl, &L, k, h, in, out)) {
+            fprintf(stderr, "host: step %ld failed: %s\n", k, ctl.log.last);
             return 1;
         }
         fprintf(f, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
@@ -323,11 +512,10 @@ static int trace(const char *so, const char *csv)
         loop_advance(&L, k, h, out[0]);
     }
     fclose(f);
-    api.terminate(c);
-    api.freeInstance(c);
+    controller_end(&ctl);
     py = python_loaded();
-    printf("trace: %ld rows; libpython loaded: %s\n", n + 1, py ? "yes" : "no");
-    dlclose(api.lib);
+    printf("trace: FMI %d.0, %ld rows; libpython loaded: %s\n", ctl.version, n + 1,
+           py ? "yes" : "no");
     return py ? 3 : 0;
 }
 
@@ -336,13 +524,6 @@ static int compare_double(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
     return (x > y) - (x < y);
-}
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 static int bench(const char *so, int repeats)
@@ -390,7 +571,7 @@ static int bench(const char *so, int repeats)
     printf("bench: set+doStep+get median %.4f us, min %.4f us, mean %.4f us "
            "(%ld calls in chunks of %d)\n", chunks[nchunks / 2], chunks[0], sum / nchunks,
            nchunks * CHUNK, CHUNK);
-    dlclose(api.lib);
+    close_library(api.lib);
     return 0;
 }
 
@@ -592,37 +773,6 @@ static void check_fmi2(const Fmi2 *api, double u_trace[200])
     api->freeInstance(c);
 }
 
-typedef struct {
-    void *lib;
-    fmi3InstantiateCoSimulationTYPE *instantiate;
-    fmi3FreeInstanceTYPE *freeInstance;
-    fmi3EnterInitializationModeTYPE *enterInitializationMode;
-    fmi3ExitInitializationModeTYPE *exitInitializationMode;
-    fmi3ResetTYPE *reset;
-    fmi3GetFloat64TYPE *getFloat64;
-    fmi3SetFloat64TYPE *setFloat64;
-    fmi3DoStepTYPE *doStep;
-    fmi3GetFMUStateTYPE *getFMUState;
-    fmi3SetFMUStateTYPE *setFMUState;
-    fmi3FreeFMUStateTYPE *freeFMUState;
-    fmi3SerializedFMUStateSizeTYPE *serializedFMUStateSize;
-    fmi3SerializeFMUStateTYPE *serializeFMUState;
-    fmi3DeserializeFMUStateTYPE *deserializeFMUState;
-    fmi3TerminateTYPE *terminate;
-} Fmi3;
-
-#define LOAD3(api, field, name) api.field = (fmi3##name##TYPE *)sym(api.lib, "fmi3" #name)
-
-static void logger3(fmi3InstanceEnvironment env, fmi3Status status, fmi3String category,
-                    fmi3String message)
-{
-    Log *log = env;
-    (void)category;
-    snprintf(log->last, sizeof log->last, "%s", message);
-    if (status <= fmi3Fatal)
-        log->count[status]++;
-}
-
 #define EXPECT_ERROR3(call, log, text)                                                  \
     do {                                                                                \
         fmi3Status st_ = (call);                                                        \
@@ -649,22 +799,7 @@ static void check_fmi3(const char *so, const double u_trace[200])
     long k;
     int same = 1;
     memset(&log, 0, sizeof log);
-    api.lib = open_library(so);
-    LOAD3(api, instantiate, InstantiateCoSimulation);
-    LOAD3(api, freeInstance, FreeInstance);
-    LOAD3(api, enterInitializationMode, EnterInitializationMode);
-    LOAD3(api, exitInitializationMode, ExitInitializationMode);
-    LOAD3(api, reset, Reset);
-    LOAD3(api, getFloat64, GetFloat64);
-    LOAD3(api, setFloat64, SetFloat64);
-    LOAD3(api, doStep, DoStep);
-    LOAD3(api, getFMUState, GetFMUState);
-    LOAD3(api, setFMUState, SetFMUState);
-    LOAD3(api, freeFMUState, FreeFMUState);
-    LOAD3(api, serializedFMUStateSize, SerializedFMUStateSize);
-    LOAD3(api, serializeFMUState, SerializeFMUState);
-    LOAD3(api, deserializeFMUState, DeserializeFMUState);
-    LOAD3(api, terminate, Terminate);
+    api = load3(so);
 
     EXPECT(api.instantiate("c", FX_GUID, NULL, 0, 0, 0, 0, NULL, 0, &log, logger3, NULL)
            == NULL && strstr(log.last, "instantiationToken"), "wrong token: no instance");
@@ -702,10 +837,10 @@ static void check_fmi3(const char *so, const double u_trace[200])
             EXPECT(0, "fmi3 loop step");
             break;
         }
-        same = same && out[0] == u_trace[k];
+        same = same && (u_trace == NULL || out[0] == u_trace[k]);
         loop_advance(&L, k, 1e-3, out[0]);
     }
-    EXPECT(same, "FMI 3.0 gives the FMI 2.0 u, bit for bit");
+    EXPECT(same, "FMI 3.0 gives the FMI 2.0 u, bit for bit (when both are loaded)");
     EXPECT(api.getFloat64(c, &vr_time, 1, &t, 1) == fmi3OK && fabs(t - 0.2) < 1e-12,
            "time is the end of the last step");
     EXPECT(api.serializedFMUStateSize(c, state, &size) == fmi3OK, "fmi3 size");
@@ -721,16 +856,22 @@ static void check_fmi3(const char *so, const double u_trace[200])
            "fmi3 freeFMUState");
     free(bytes);
     api.freeInstance(c);
-    dlclose(api.lib);
+    close_library(api.lib);
 }
 
+/* so2 or so3 "-": the platform has no binary of that version; check the other alone. */
 static int check(const char *so2, const char *so3)
 {
     double u_trace[200];
-    Fmi2 api = load2(so2);
-    check_fmi2(&api, u_trace);
-    check_fmi3(so3, u_trace);       /* while the FMI 2.0 library is still loaded */
-    dlclose(api.lib);
+    Fmi2 api;
+    if (strcmp(so2, "-") != 0) {
+        api = load2(so2);
+        check_fmi2(&api, u_trace);
+    }
+    if (strcmp(so3, "-") != 0)      /* while the FMI 2.0 library is still loaded */
+        check_fmi3(so3, strcmp(so2, "-") != 0 ? u_trace : NULL);
+    if (strcmp(so2, "-") != 0)
+        close_library(api.lib);
     printf("check: %d checks, %d failed\n", checks, failures);
     return failures ? 1 : 0;
 }
@@ -743,7 +884,7 @@ int main(int argc, char **argv)
         return bench(argv[2], argc == 4 ? atoi(argv[3]) : 20);
     if (argc == 4 && strcmp(argv[1], "check") == 0)
         return check(argv[2], argv[3]);
-    fprintf(stderr, "usage: host trace <fmi2 .so> <out.csv> | host bench <fmi2 .so> [repeats]"
-                    " | host check <fmi2 .so> <fmi3 .so>\n");
+    fprintf(stderr, "usage: host trace <fmi2|fmi3 lib> <out.csv> | host bench <fmi2 lib> "
+                    "[repeats] | host check <fmi2 lib|-> <fmi3 lib|->\n");
     return 2;
 }

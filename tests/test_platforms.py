@@ -1,0 +1,206 @@
+"""The native controller FMUs on every platform they ship: the binaries in each FMU, the
+Windows DLLs' imports, and Example 1 case 1 run by the C host (tests/host/host.c) with no
+Python, cross-built for each platform and run natively, under wine or under qemu-aarch64;
+each trace compared with the Linux x86-64 one, and the host's `check` (error paths, FMU
+states) on each platform, FMI 2.0 and 3.0.
+
+Tools missing: skipped with the reason; under CI=true a failure (conftest.require_tool)."""
+import functools
+import re
+import subprocess
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import extract
+from fmpy.validation import validate_fmu
+
+from conftest import require_tool
+from fxsmc import cli, native, platforms, simulate
+
+FMI2, FMI3 = native.FMU_NAME[2], native.FMU_NAME[3]
+FOREIGN = [p for p in platforms.PLATFORMS if p is not platforms.NATIVE]
+NO_PYTHON_ENV = {"PATH": "/usr/bin:/bin", "LC_ALL": "C"}
+# Windows binaries carry mingw-w64's own libm (sin, cos, pow linked statically, not the
+# system's), which rounds a few results one ulp away from glibc's; Linux ones use glibc.
+REL_TOL = 1e-12
+
+
+def cases():
+    """(platform, FMI version) of every binary the FMUs ship."""
+    return [pytest.param(p, v, id=f"{p.folder(v)}-fmi{v}") for p in platforms.PLATFORMS
+            for v in (2, 3) if p.folder(v)]
+
+
+@pytest.fixture(scope="session")
+def fmus(tmp_path_factory):
+    """Both native FMUs with every platform whose compiler is here (a test needing one that
+    is missing skips, or fails under CI, through `compiler`)."""
+    return native.build_native(tmp_path_factory.mktemp("platforms"), log=lambda s: None)
+
+
+@functools.lru_cache(maxsize=None)
+def unzipped(path):
+    return Path(extract(str(path)))
+
+
+def library(fmus, platform, version):
+    name = FMI2 if version == 2 else FMI3
+    return (unzipped(fmus[name]) / "binaries" / platform.folder(version)
+            / f"FixedTimeSMC{platform.ext}")
+
+
+def compiler(platform):
+    return require_tool(platform.cc)
+
+
+@pytest.fixture(scope="session")
+def wine_ready():
+    """wine with its prefix booted once (the first wineboot takes ~20 s; later runs reuse
+    the prefix in build/wine/)."""
+    p = platforms.BY_NAME["x86_64-windows"]
+    prefix, reason = p.run_command()
+    require_tool("wine64", prefix[0] if prefix else None)
+    env = p.run_env(NO_PYTHON_ENV)
+    if not (Path(env["WINEPREFIX"]) / "system.reg").exists():
+        Path(env["WINEPREFIX"]).parent.mkdir(parents=True, exist_ok=True)
+        subprocess.run([*prefix, "wineboot", "-i"], env=env, capture_output=True, timeout=600)
+    return True
+
+
+def runner(platform, request):
+    """The command prefix that runs the platform's executables here (wine booted first)."""
+    prefix, reason = platform.run_command()
+    if platform.runner:
+        require_tool(platform.runner[0], prefix[0] if prefix else None)
+    if platform.runner[:1] == ("wine64",):
+        request.getfixturevalue("wine_ready")
+    return prefix
+
+
+@pytest.fixture(scope="session")
+def hosts(tmp_path_factory):
+    """{platform name: the C host built for it}, built on first use."""
+    out, built = tmp_path_factory.mktemp("hosts"), {}
+
+    def get(platform):
+        compiler(platform)
+        if platform.name not in built:
+            built[platform.name] = native.build_host(out / f"host-{platform.name}", platform)
+        return built[platform.name]
+    return get
+
+
+def run_host(platform, request, hosts, *args):
+    cmd = [*runner(platform, request), str(hosts(platform)), *map(str, args)]
+    return subprocess.run(cmd, env=platform.run_env(NO_PYTHON_ENV), capture_output=True,
+                          text=True, timeout=300)
+
+
+@pytest.fixture(scope="session")
+def linux_trace(fmus, hosts, tmp_path_factory):
+    """Example 1 case 1 through the Linux x86-64 FMI 2.0 binary (the reference of the
+    comparisons; tests/test_native.py shows it equals the library bit for bit)."""
+    csv = tmp_path_factory.mktemp("trace") / "linux64.csv"
+    run = subprocess.run([str(hosts(platforms.NATIVE)), "trace",
+                          str(library(fmus, platforms.NATIVE, 2)), str(csv)],
+                         env=NO_PYTHON_ENV, capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    return np.loadtxt(csv, delimiter=",", skiprows=1)
+
+
+# -- the FMUs as files ------------------------------------------------------------------------
+def test_every_platform_binary_is_in_its_fmu(fmus):
+    for p in platforms.PLATFORMS:
+        compiler(p)
+    for version, name in ((2, FMI2), (3, FMI3)):
+        with zipfile.ZipFile(fmus[name]) as z:
+            binaries = {n for n in z.namelist() if n.startswith("binaries/")}
+            assert "sources/model.c" in z.namelist()
+        assert binaries == {f"binaries/{p.folder(version)}/FixedTimeSMC{p.ext}"
+                            for p in platforms.PLATFORMS if p.folder(version)}
+        assert validate_fmu(str(fmus[name])) == [], name
+
+
+def test_windows_dlls_import_only_system_dlls(fmus, hosts):
+    """A bare Windows has KERNEL32 and msvcrt (and the ucrt's api-ms-win-crt-*): nothing
+    else may be imported, by the DLLs or by the host (libgcc is linked statically)."""
+    p = platforms.BY_NAME["x86_64-windows"]
+    compiler(p)
+    objdump = require_tool("x86_64-w64-mingw32-objdump")
+    system = re.compile(r"^(kernel32|msvcrt|ucrtbase|api-ms-win-crt-[a-z0-9-]+)\.dll$", re.I)
+    for path in (library(fmus, p, 2), library(fmus, p, 3), hosts(p)):
+        dump = subprocess.run([objdump, "-p", str(path)], check=True, capture_output=True,
+                              text=True).stdout
+        dlls = re.findall(r"DLL Name: (\S+)", dump)
+        print(path.name, dlls)
+        assert dlls and all(system.match(d) for d in dlls), (path, dlls)
+        if path.suffix == ".dll":       # and exports exactly the FMI API of its version
+            prefix = "fmi2" if path.parent.name == p.fmi2 else "fmi3"
+            declared = set(re.findall(
+                rf"FMI{prefix[-1]}_Export\s+{prefix}\w+TYPE\s+({prefix}\w+);",
+                (native._fmi_headers() / f"{prefix}Functions.h").read_text()))
+            exported = set(re.findall(r"^\s+\[\s*\d+\] (\w+)$", dump, re.M))
+            assert exported == declared and len(declared) > 40, exported ^ declared
+
+
+def test_build_platforms_option_and_skipped_platforms(tmp_path, monkeypatch, capsys):
+    """--platforms chooses; a platform whose compiler is missing is named on one line
+    (never left out silently); bad names are a usage error (exit 2)."""
+    one = native.build_native(tmp_path, log=lambda s: None,
+                              targets=platforms.available(["linux64"]))
+    with zipfile.ZipFile(one[FMI3]) as z:
+        assert [n for n in z.namelist() if n.startswith("binaries/")] == [
+            "binaries/x86_64-linux/FixedTimeSMC.so"]
+    real_which = platforms.shutil.which
+    monkeypatch.setattr(platforms.shutil, "which",
+                        lambda n: None if n == "aarch64-linux-gnu-gcc" else real_which(n))
+    lines = []
+    got = platforms.available(log=lines.append)
+    assert platforms.BY_NAME["aarch64-linux"] not in got
+    assert lines == ["build: skipping platform aarch64-linux: compiler aarch64-linux-gnu-gcc "
+                     "not found"]
+    assert cli.main(["build", "--platforms", "aarch64-linux,x86_64-linux", "--out",
+                     str(tmp_path / "x")]) == 2
+    assert "aarch64-linux-gnu-gcc not found" in capsys.readouterr().err
+    assert cli.main(["build", "--platforms", "sparc-solaris", "--out", str(tmp_path / "y")]) == 2
+    assert "unknown platform 'sparc-solaris'" in capsys.readouterr().err
+    assert not (tmp_path / "x").exists() and not (tmp_path / "y").exists()
+
+
+# -- the closed loop on each platform, no Python in the process -------------------------------
+@pytest.mark.parametrize("platform, version", cases())
+def test_trace_equals_the_linux_x86_64_trace(fmus, hosts, linux_trace, platform, version,
+                                             request, tmp_path):
+    csv = tmp_path / "trace.csv"
+    run = run_host(platform, request, hosts, "trace", library(fmus, platform, version), csv)
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert f"trace: FMI {version}.0, 10001 rows; libpython loaded: no" in run.stdout
+    lines = csv.read_text().splitlines()
+    assert lines[0] == ",".join(simulate.COLUMNS) and len(lines) == 10002
+    trace = np.loadtxt(csv, delimiter=",", skiprows=1)
+    worst = {}
+    for i, c in enumerate(simulate.COLUMNS):
+        a, b = trace[:, i], linux_trace[:, i]
+        scale = max(np.max(np.abs(b)), 1e-300)
+        # relative to the signal's size (e1, S pass through 0, where |a - b|/|b| means nothing)
+        worst[c] = float(np.max(np.abs(a - b)) / scale)
+        np.testing.assert_allclose(a, b, rtol=REL_TOL, atol=REL_TOL * scale, err_msg=c)
+    differing = int(np.count_nonzero(np.any(trace != linux_trace, axis=1)))
+    print(f"{platform.folder(version)} FMI {version}.0: max |diff|/max|signal| "
+          f"{max(worst.values()):.3g} ({max(worst, key=worst.get)}), {differing} of "
+          f"{len(trace)} rows differ")
+    if platform.ext == ".so":       # glibc's libm on both: the code promises bit for bit
+        assert differing == 0
+
+
+@pytest.mark.parametrize("platform", [pytest.param(p, id=p.name) for p in platforms.PLATFORMS])
+def test_host_check_on_each_platform(fmus, hosts, platform, request):
+    """The error paths and FMU states of `host check`, both versions in one process where
+    the platform has both (FMI 3.0's u equal to FMI 2.0's, bit for bit)."""
+    libs = [library(fmus, platform, v) if platform.folder(v) else "-" for v in (2, 3)]
+    run = run_host(platform, request, hosts, "check", *libs)
+    assert run.returncode == 0, run.stdout + run.stderr
+    n = int(re.search(r"check: (\d+) checks, 0 failed", run.stdout).group(1))
+    assert n > (400 if platform.fmi2 else 15)
