@@ -568,8 +568,7 @@ def host(native_fmus, tmp_path_factory):
 def binary(native_fmus, name, platform=native.platforms.NATIVE):
     """The FMU's binary for `platform` (this machine's by default), unpacked."""
     version = 2 if name == FMI2 else 3
-    return (Path(unzipped(native_fmus[name])) / "binaries" / platform.folder(version)
-            / f"FixedTimeSMC{platform.ext}")
+    return Path(unzipped(native_fmus[name])) / platform.binary(version, "FixedTimeSMC")
 
 
 NO_PYTHON_ENV = {"PATH": "/usr/bin:/bin", "LC_ALL": "C"}

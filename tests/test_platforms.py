@@ -47,8 +47,7 @@ def unzipped(path):
 
 def library(fmus, platform, version):
     name = FMI2 if version == 2 else FMI3
-    return (unzipped(fmus[name]) / "binaries" / platform.folder(version)
-            / f"FixedTimeSMC{platform.ext}")
+    return unzipped(fmus[name]) / platform.binary(version, native.MODEL_IDENTIFIER)
 
 
 def compiler(platform):
@@ -60,7 +59,7 @@ def wine_ready():
     """wine with its prefix booted once (the first wineboot takes ~20 s; later runs reuse
     the prefix in build/wine/)."""
     p = platforms.BY_NAME["x86_64-windows"]
-    prefix, reason = p.run_command()
+    prefix, _ = p.run_command()
     require_tool("wine64", prefix[0] if prefix else None)
     env = p.run_env(NO_PYTHON_ENV)
     if not (Path(env["WINEPREFIX"]) / "system.reg").exists():
@@ -71,7 +70,7 @@ def wine_ready():
 
 def runner(platform, request):
     """The command prefix that runs the platform's executables here (wine booted first)."""
-    prefix, reason = platform.run_command()
+    prefix, _ = platform.run_command()
     if platform.runner:
         require_tool(platform.runner[0], prefix[0] if prefix else None)
     if platform.runner[:1] == ("wine64",):
@@ -118,8 +117,8 @@ def test_every_platform_binary_is_in_its_fmu(fmus):
         with zipfile.ZipFile(fmus[name]) as z:
             binaries = {n for n in z.namelist() if n.startswith("binaries/")}
             assert "sources/model.c" in z.namelist()
-        assert binaries == {f"binaries/{p.folder(version)}/FixedTimeSMC{p.ext}"
-                            for p in platforms.PLATFORMS if p.folder(version)}
+        assert binaries == {p.binary(version, "FixedTimeSMC") for p in platforms.PLATFORMS
+                            if p.folder(version)}
         assert validate_fmu(str(fmus[name])) == [], name
 
 
@@ -188,9 +187,10 @@ def test_trace_equals_the_linux_x86_64_trace(fmus, hosts, linux_trace, platform,
         worst[c] = float(np.max(np.abs(a - b)) / scale)
         np.testing.assert_allclose(a, b, rtol=REL_TOL, atol=REL_TOL * scale, err_msg=c)
     differing = int(np.count_nonzero(np.any(trace != linux_trace, axis=1)))
-    print(f"{platform.folder(version)} FMI {version}.0: max |diff|/max|signal| "
-          f"{max(worst.values()):.3g} ({max(worst, key=worst.get)}), {differing} of "
-          f"{len(trace)} rows differ")
+    print(f"{platform.folder(version)} FMI {version}.0 vs linux64: " + (
+        "bit for bit" if not differing else
+        f"max |diff|/max|signal| {max(worst.values()):.3g} ({max(worst, key=worst.get)}), "
+        f"{differing} of {len(trace)} rows differ"))
     if platform.ext == ".so":       # glibc's libm on both: the code promises bit for bit
         assert differing == 0
 

@@ -346,7 +346,7 @@ def build_native(out, log=print, targets=None):
                 lib = Path(p.name) / f"{MODEL_IDENTIFIER}{p.ext}"
                 (tmp / p.name).mkdir()
                 compile_binary(tmp, fmi_version, lib, p)
-                files[f"binaries/{p.folder(fmi_version)}/{lib.name}"] = (tmp / lib).read_bytes()
+                files[p.binary(fmi_version, MODEL_IDENTIFIER)] = (tmp / lib).read_bytes()
             files.update({f"sources/{n}": data for n, data in src.items()})
             path = out / f"{name}.fmu"
             tmp_fmu = tmp / path.name

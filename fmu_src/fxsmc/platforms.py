@@ -41,6 +41,10 @@ class Platform:
         """The binaries/ folder of this platform in an FMU of that FMI version (or None)."""
         return self.fmi2 if fmi_version == 2 else self.fmi3
 
+    def binary(self, fmi_version, model_identifier):
+        """Where an FMU of that FMI version keeps this platform's library."""
+        return f"binaries/{self.folder(fmi_version)}/{model_identifier}{self.ext}"
+
     def compiler(self):
         """Path of the compiler, or None when it is not installed."""
         return shutil.which(self.cc)
@@ -60,10 +64,11 @@ class Platform:
         return [tool, *self.runner[1:]], None
 
     def run_env(self, env=None):
-        """The environment for run_command: wine's prefix and silence."""
+        """The environment for run_command (`env`, default os.environ): for wine, its
+        prefix (the user's WINEPREFIX, else build/wine/prefix) and silence."""
         env = dict(os.environ if env is None else env)
         if self.runner and self.runner[0] == "wine64":
-            env.setdefault("WINEPREFIX", str(WINEPREFIX))
+            env.setdefault("WINEPREFIX", os.environ.get("WINEPREFIX", str(WINEPREFIX)))
             env["WINEDEBUG"] = "-all"
         return env
 
