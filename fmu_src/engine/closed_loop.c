@@ -1,0 +1,123 @@
+/* closed_loop.c: see closed_loop.h. The loop is fxsmc.simulate.run, statement by statement:
+   at t_k = k h the controller sees the plant's measured samples, the reference at the time
+   they were taken and the u the plant applied over the last period; then the plant
+   integrates [t_k, t_k + h] with the controller's u (after the actuator limit) held. */
+#include "closed_loop.h"
+
+#include <math.h>
+#include <stdio.h>
+
+#include "model.h"
+
+/* The one place a choice parameter of the controller enters the model. Today the controller
+   is a String parameter (its name); once choices are FMI Enumerations (Integer 1..N in the
+   choices' order) this becomes a call of the model's Integer setter. */
+static int set_choice(FxModel *m, unsigned vr, int choice, char *msg, size_t size)
+{
+    static const char *const names[FX_N_CONTROLLERS] = FX_CONTROLLER_NAMES;
+    if (vr != VR_controller || choice < 1 || choice > FX_N_CONTROLLERS) {
+        snprintf(msg, size, "invalid parameter: %s = %d: must be 1 to %d",
+                 fx_variables[vr].name, choice, FX_N_CONTROLLERS);
+        return -1;
+    }
+    return fx_model_set_string(m, vr, names[choice - 1], msg, size);
+}
+
+/* Every parameter of the controller's variable table, as an FMU host sets them. */
+static int set_parameters(FxModel *m, const double *values, char *msg, size_t size)
+{
+    unsigned vr;
+    for (vr = 0; vr < FX_N_VARIABLES; vr++) {
+        const FxVariable *var = &fx_variables[vr];
+        if (var->causality != FX_PARAMETER)
+            continue;
+        if (var->type == FX_REAL)
+            fx_model_set_real(m, vr, values[vr]);
+        else if (var->type == FX_BOOLEAN)
+            fx_model_set_boolean(m, vr, values[vr] != 0.0);
+        else if (set_choice(m, vr, (int)values[vr], msg, size))
+            return -1;
+    }
+    return 0;
+}
+
+int fx_closed_loop_run(const double *controller_values, const FxClosedLoop *setup,
+                       double *rows, char *msg, size_t size)
+{
+    const FxManipulator *plant = &setup->plant;
+    const double h = setup->step;
+    FxModel ctrl;
+    FxSensor meter;
+    double q = setup->q0, qd = setup->qd0, t, t_sample = 0.0, u_applied = 0.0;
+    double q_r, qd_r, qdd_r, qm, qdm, f, *row;
+    long k;
+    msg[0] = '\0';
+    if (fx_disturbance_valid(&plant->d) || fx_reference_valid(&setup->reference)) {
+        snprintf(msg, size, "invalid parameter: disturbance or reference choice out of range");
+        return FX_LOOP_SETUP;
+    }
+    fx_model_reset(&ctrl);
+    if (set_parameters(&ctrl, controller_values, msg, size)
+        || fx_model_initialize(&ctrl, msg, size))
+        return FX_LOOP_PARAMETER;
+    fx_sensor_init(&meter, setup->noise_q, setup->noise_qd, (uint32_t)setup->noise_seed);
+    for (k = 0; k <= setup->n_steps; k++) {
+        t = (double)k * h;
+        fx_reference_eval(&setup->reference, t_sample, &q_r, &qd_r, &qdd_r);
+        fx_sensor_measure(&meter, q, qd, &qm, &qdm);      /* what the plant's outputs report */
+        f = fx_manipulator_f_nominal(plant, qm, qdm);
+        fx_model_set_real(&ctrl, VR_q, qm);
+        fx_model_set_real(&ctrl, VR_qd, qdm);
+        fx_model_set_real(&ctrl, VR_q_ref, q_r);
+        fx_model_set_real(&ctrl, VR_qd_ref, qd_r);
+        fx_model_set_real(&ctrl, VR_qdd_ref, qdd_r);
+        fx_model_set_real(&ctrl, VR_f, f);
+        if (k > 0)                  /* at t = 0 nothing was applied yet: u_applied = None */
+            fx_model_set_real(&ctrl, VR_u_applied, u_applied);
+        if (fx_model_step(&ctrl, t, msg, size))
+            return FX_LOOP_CONTROLLER;
+        row = rows + k * FX_CLOSED_LOOP_N_COLUMNS;
+        row[0] = t;
+        row[1] = qm;
+        row[2] = qdm;
+        row[3] = q_r;
+        row[4] = ctrl.v[VR_e1];
+        row[5] = ctrl.v[VR_e2];
+        row[6] = ctrl.v[VR_S];
+        row[7] = ctrl.v[VR_u];
+        row[8] = fx_disturbance(&plant->d, t_sample);
+        row[9] = ctrl.v[VR_d_hat];
+        row[10] = qd_r;
+        row[11] = qdd_r;
+        row[12] = f;
+        row[13] = k > 0 ? u_applied : 0.0;
+        if (k == setup->n_steps)
+            break;
+        u_applied = fx_manipulator_applied(plant, ctrl.v[VR_u]);
+        fx_manipulator_advance(plant, &q, &qd, t, h, u_applied);
+        t_sample = t + h;
+        if (!(fabs(q) < 1e12 && fabs(qd) < 1e12)) {
+            snprintf(msg, size, "the closed loop diverged at t = %g s (|q| = %.3g)", t + h,
+                     fabs(q));
+            return FX_LOOP_DIVERGED;
+        }
+    }
+    return FX_LOOP_OK;
+}
+
+const char *fx_closed_loop_columns(void)
+{
+    return FX_CLOSED_LOOP_COLUMNS;
+}
+
+size_t fx_closed_loop_sizeof(int which)
+{
+    switch (which) {
+    case 0: return sizeof(FxClosedLoop);
+    case 1: return sizeof(FxManipulator);
+    case 2: return sizeof(FxReference);
+    case 3: return sizeof(FxSensor);
+    case 4: return FX_N_VARIABLES;
+    default: return 0;
+    }
+}

@@ -1,0 +1,82 @@
+"""The native engine's shared library: the controller's model code (fmu_src/native/model.c,
+the one the native FMUs compile), the plant and reference in C (plant/native/) and the
+closed loop (fmu_src/engine/closed_loop.c), compiled with gcc into
+build/out/libfxsmc_engine.so. `fxsmc build` builds it; fxsmc.native_engine builds it on
+demand when it is missing or older than any of its sources.
+"""
+import os
+import subprocess
+import tempfile
+from pathlib import Path
+
+from . import native
+
+ROOT = native.ROOT
+PLANT_SOURCES = ROOT / "plant" / "native"
+ENGINE_SOURCES = ROOT / "fmu_src" / "engine"
+LIBRARY = "libfxsmc_engine.so"
+C_FILES = (native.SOURCES / "model.c", PLANT_SOURCES / "pyrandom.c",
+           PLANT_SOURCES / "manipulator.c", PLANT_SOURCES / "reference.c",
+           ENGINE_SOURCES / "closed_loop.c")
+# The FMUs' options (fxsmc.native.CFLAGS: -ffp-contract=off keeps every + and * rounding as
+# in CPython) minus -fvisibility=hidden, so that ctypes sees the API; -Bsymbolic binds the
+# library's own calls to its own functions even next to a native FMU in the same process.
+CFLAGS = tuple(f for f in native.CFLAGS if f != "-fvisibility=hidden")
+LDFLAGS = ("-shared", "-Wl,-z,defs", "-Wl,-Bsymbolic", "-lm")
+
+
+def default_out():
+    from .fmubuild import DEFAULT_OUT
+    return DEFAULT_OUT
+
+
+def library_path(out=None):
+    return Path(out if out is not None else default_out()) / LIBRARY
+
+
+def _inputs():
+    files = [*native.SOURCES.iterdir(), *PLANT_SOURCES.iterdir(), *ENGINE_SOURCES.iterdir(),
+             Path(native.__file__), Path(__file__),
+             ROOT / "fmu_src" / "fxsmc" / "parameters.py",
+             ROOT / "fmu_src" / "fxsmc" / "interface.py"]
+    return [p for p in files if p.is_file()]
+
+
+def needs_build(out=None):
+    """True when the library is missing or older than a source or its generators."""
+    lib = library_path(out)
+    if not lib.exists():
+        return True
+    return os.path.getmtime(lib) < max(os.path.getmtime(p) for p in _inputs())
+
+
+def build(out=None, log=print, cc="gcc"):
+    """Compile the library into `out` (default build/out); returns its path. Written under a
+    temporary name and renamed, so that a process that loads it never sees half a file."""
+    lib = library_path(out)
+    lib.parent.mkdir(parents=True, exist_ok=True)
+    log(f"build: {lib.name} (native engine)")
+    md2, guid = native.model_description_fmi2()
+    md3, token = native.model_description_fmi3()
+    with tempfile.TemporaryDirectory(prefix="fxsmc-engine-") as tmp:
+        (Path(tmp) / native.HEADER).write_text(native.variable_header(guid, token))
+        partial = Path(tmp) / lib.name
+        cmd = [cc, *CFLAGS, f"-I{tmp}", f"-I{native.SOURCES}", f"-I{PLANT_SOURCES}",
+               f"-I{ENGINE_SOURCES}", *map(str, C_FILES), "-o", str(partial), *LDFLAGS]
+        try:
+            subprocess.run(cmd, check=True, capture_output=True, text=True)
+        except FileNotFoundError:
+            raise RuntimeError(f"the native engine needs a C compiler ({cc} not found)") from None
+        except subprocess.CalledProcessError as exc:
+            raise RuntimeError(f"{cc} failed for the native engine:\n{exc.stderr}") from None
+        tmp_in_out = lib.with_name(f".{lib.name}.{os.getpid()}.partial")
+        tmp_in_out.write_bytes(partial.read_bytes())
+        os.replace(tmp_in_out, lib)
+    return lib
+
+
+def ensure(out=None, log=None):
+    """The library's path, built first if needed."""
+    if needs_build(out):
+        build(out, log=log or (lambda s: None))
+    return library_path(out)
