@@ -3,10 +3,11 @@
 inprocess: the library's own sampled-data loop (fxsmc.simulate), the reference.
 fmpy:      the SSP's FMUs in our scripted fmpy master (Gauss-Seidel or Jacobi order).
 libcosim:  the SSP run by the Open Simulation Platform's libcosim (Jacobi order).
+native:    the in-process loop in C, one call per run (fxsmc.native_engine), bit for bit.
 The FMU engines take the SSP (default: build/out/ClosedLoop.ssp, built if needed) and give
 each component the parameter values whose names it has.
 """
-ENGINES = ("inprocess", "fmpy", "libcosim")
+ENGINES = ("inprocess", "fmpy", "libcosim", "native")
 
 
 def run(values, engine="inprocess", progress=None, order="gauss-seidel", wire_u_applied=True,
@@ -16,6 +17,9 @@ def run(values, engine="inprocess", progress=None, order="gauss-seidel", wire_u_
     if engine == "inprocess":
         from ..simulate import run as run_inprocess
         return run_inprocess(values, progress=progress)
+    if engine == "native":
+        from .native import run as run_native
+        return run_native(values, progress=progress)
     from .. import ssp as ssp_module
     path = ssp if ssp is not None else built_ssp()
     if engine == "fmpy":
