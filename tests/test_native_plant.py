@@ -219,3 +219,40 @@ def test_divergence_same_message(lib):
         ne.run(values, out=lib[1])
     assert str(c.value) == str(py.value)
     assert "diverged at t = " in str(c.value)
+
+
+def test_batch_size_amortises_and_balances():
+    from fxsmc.campaign import batch_size
+    assert batch_size("native", 10000, 2) == 50
+    assert batch_size("native", 40, 2) == 5            # four tasks per worker
+    assert batch_size("inprocess", 10000, 2) == 4
+    assert batch_size("fmpy", 10000, 2) == 1
+    assert batch_size("native", 1, 8) == 1
+
+
+def test_campaign_native_batched_equals_inprocess(tmp_path, capsys):
+    """Same rows (metrics to the last digit, failures with their reason) whichever engine,
+    batched; the summary and the progress name the engine."""
+    from fxsmc import campaign
+    from fxsmc.cli import main
+    varies = [campaign.parse_vary("q0=-1,0.5,1e4"), campaign.parse_vary("controller=proposed,li")]
+    rows = {}
+    for engine in ("native", "inprocess"):
+        out = tmp_path / engine
+        assert main(["sweep", "--scenario", "example1-case1", "--vary", "q0=-1,0.5,1e4",
+                     "--vary", "controller=proposed,li", "--stop", "0.5", "--workers", "1",
+                     "--engine", engine, "--out", str(out)]) == 0
+        assert f"Engine: {engine}." in (out / "summary.md").read_text()
+        assert f"{engine} engine" in capsys.readouterr().err
+        rows[engine] = sorted(read_rows(out / "runs.csv"), key=lambda r: r["run"])
+    assert len(rows["native"]) == 6
+    assert rows["native"] == rows["inprocess"]
+    failed = [r for r in rows["native"] if r["status"] == "failed"]
+    assert [r["controller"] for r in failed] == ["li"] and "Diverged" in failed[0]["error"]
+    assert campaign.default_engine() in ("native", "inprocess")
+
+
+def read_rows(path):
+    import csv
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))

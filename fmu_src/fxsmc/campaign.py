@@ -213,10 +213,38 @@ class Progress:
                   f"{time.perf_counter() - self.t0:.0f} s", file=sys.stderr, flush=True)
 
 
-def execute(out, scenario, varies, fixed=None, samples=1, seed=0, engine="inprocess",
-            scheduler=None, workers=None, resume=False, label="sweep"):
+def default_engine():
+    """The engine campaigns use when none is named: native once its library is built
+    (build/out/libfxsmc_engine.so, by `fxsmc build` or an earlier native run; rebuilt on use
+    when its sources changed), else inprocess. Both give the same trace bit for bit."""
+    from . import cbuild
+    return "native" if cbuild.library_path().exists() else "inprocess"
+
+
+# Runs per Dask task: a task costs the scheduler and the worker a few ms, which is nothing
+# next to an in-process run (~0.1 s) but more than a native one (~2 ms).
+BATCH = {"native": 50, "inprocess": 4}
+
+
+def batch_size(engine, n_runs, n_workers):
+    """Runs per task: up to BATCH[engine], but small enough that every worker gets about
+    four tasks (so that the last tasks do not leave workers idle)."""
+    return max(1, min(BATCH.get(engine, 1), math.ceil(n_runs / (4 * max(1, n_workers)))))
+
+
+def run_batch(scenario, fixed, batch, engine="inprocess", ssp=None):
+    """run_one for each (key, varied) of a batch, in one Dask task: [(key, varied, row)]."""
+    return [(k, r, run_one(scenario, fixed, r, engine, ssp)) for k, r in batch]
+
+
+def execute(out, scenario, varies, fixed=None, samples=1, seed=0, engine=None,
+            scheduler=None, workers=None, resume=False, label="sweep", log=None):
     """Run a campaign on Dask (a LocalCluster, or `scheduler`); returns the rows of
-    runs.csv. Runs already in runs.csv are skipped with resume=True."""
+    runs.csv. Runs already in runs.csv are skipped with resume=True. engine None: the
+    default_engine(). Runs go to the workers in batches (batch_size); each row is still
+    written as its batch arrives, and a failed run is still its own failed row."""
+    engine = engine or default_engine()
+    log = log or (lambda s: print(s, file=sys.stderr, flush=True))
     fixed = dict(fixed or {})
     os.makedirs(out, exist_ok=True)
     plan = runs(varies, samples, seed)
@@ -225,22 +253,29 @@ def execute(out, scenario, varies, fixed=None, samples=1, seed=0, engine="inproc
     todo = [(run_key(i, r), r) for i, r in enumerate(plan)]
     todo = [(k, r) for k, r in todo if k not in table.done]
     ssp_path = None
-    if engine != "inprocess":
+    if engine == "native":
+        from . import cbuild
+        cbuild.ensure(log=log)                     # built once, before the workers start
+    elif engine != "inprocess":
         from .engines import built_ssp
         ssp_path = str(built_ssp())                # built once, before the workers start
-    progress = Progress(len(todo), label)
+    progress = Progress(len(todo), f"{label} ({engine} engine)")
     try:
         if todo:
             with _client(scheduler, workers) as client:
-                futures = {client.submit(run_one, scenario, fixed, r, engine, ssp_path,
-                                         key=f"run-{k}", pure=False, retries=2): (k, r)
-                           for k, r in todo}
+                n_workers = sum(client.nthreads().values()) or 1
+                size = batch_size(engine, len(todo), n_workers)
+                log(f"{label}: {len(todo)} runs on the {engine} engine, {n_workers} "
+                    f"worker(s), {size} run(s) per task")
+                batches = [todo[i:i + size] for i in range(0, len(todo), size)]
+                futures = [client.submit(run_batch, scenario, fixed, b, engine, ssp_path,
+                                         key=f"runs-{b[0][0]}-{len(b)}", pure=False,
+                                         retries=2) for b in batches]
                 from distributed import as_completed
                 for fut in as_completed(futures):
-                    k, r = futures[fut]
-                    result = fut.result()
-                    table.add(k, r, result)
-                    progress.update(result["status"] != "ok")
+                    for k, r, result in fut.result():
+                        table.add(k, r, result)
+                        progress.update(result["status"] != "ok")
     finally:
         table.close()
     with open(table.path, newline="") as fh:

@@ -68,11 +68,11 @@ def cmd_simulate(args):
     if args.parameter_set and not args.ssp:
         raise UsageError("--parameter-set goes with --ssp")
     order = args.order or ("jacobi" if args.engine == "libcosim" else "gauss-seidel")
-    if args.engine == "inprocess" and order != "gauss-seidel":
+    if args.engine in ("inprocess", "native") and order != "gauss-seidel":
         raise UsageError("--order jacobi needs an FMU engine (--engine fmpy or libcosim)")
     if args.engine == "libcosim" and order != "jacobi":
         raise UsageError("libcosim steps in Jacobi order only")
-    if args.controller_fmu and args.engine == "inprocess":
+    if args.controller_fmu and args.engine in ("inprocess", "native"):
         raise UsageError("--controller-fmu needs an FMU engine (--engine fmpy or libcosim)")
     if args.controller_fmu == "fmi3" and args.engine == "libcosim":
         raise UsageError("libcosim runs FMI 2.0 FMUs only (--controller-fmu python|native)")
@@ -84,7 +84,7 @@ def cmd_simulate(args):
                         wire_u_applied=not args.no_u_applied, ssp=args.ssp,
                         controller_fmu=args.controller_fmu)
     title = f"{label} ({values['controller']}, engine {args.engine}"
-    if args.engine != "inprocess":
+    if args.engine not in ("inprocess", "native"):
         title += f", {order}, {args.controller_fmu or 'native'} controller FMU"
     title += ")"
     m = results.write(args.out, trace, values, title)
@@ -211,16 +211,17 @@ def cmd_sweep(args):
     if args.stop is not None:
         fixed["stop"] = parameters.lookup("stop").parse(str(args.stop))
     scenarios.values(args.scenario, **fixed)          # a bad --set fails before any run
+    engine = args.engine or campaign.default_engine()
     try:
         rows = campaign.execute(args.out, args.scenario, varies, fixed, args.samples,
-                                args.seed, args.engine, args.scheduler, args.workers,
+                                args.seed, engine, args.scheduler, args.workers,
                                 args.resume)
     except campaign.SpecError as exc:
         raise UsageError(str(exc)) from None
-    studies.summary(args.out, rows, varies, f"Sweep of {args.scenario}")
+    studies.summary(args.out, rows, varies, f"Sweep of {args.scenario}", engine)
     ok = sum(r["status"] == "ok" for r in rows)
-    print(f"{len(rows)} runs ({ok} ok, {len(rows) - ok} failed) -> {args.out}/runs.csv, "
-          "summary.md, metrics.png")
+    print(f"{len(rows)} runs ({ok} ok, {len(rows) - ok} failed, {engine} engine) -> "
+          f"{args.out}/runs.csv, summary.md, metrics.png")
 
 
 def cmd_study(args):
@@ -283,10 +284,12 @@ def build_parser():
                    "(default: the one its SSD binds)")
     s.add_argument("--step", type=float, help="control period h [s] (default 1e-3)")
     s.add_argument("--stop", type=float, help="stop time [s] (default 10)")
-    s.add_argument("--engine", default="inprocess", choices=("inprocess", "fmpy", "libcosim"),
+    s.add_argument("--engine", default="inprocess",
+                   choices=("inprocess", "fmpy", "libcosim", "native"),
                    help="what runs the loop: inprocess (the library), fmpy (our fmpy master) "
                    "or libcosim, both over the SSP's FMUs (default build/out/ClosedLoop.ssp, "
-                   "built if needed); default inprocess")
+                   "built if needed), or native (the in-process loop in C, built if needed; "
+                   "the same trace bit for bit); default inprocess")
     s.add_argument("--order", choices=("gauss-seidel", "jacobi"),
                    help="FMU stepping order: gauss-seidel (the plant gets this step's u; "
                    "fmpy's default) or jacobi (every FMU steps on the previous exchange; "
@@ -359,8 +362,10 @@ def build_parser():
     s.set_defaults(func=cmd_bench)
 
     def campaign_opts(q):
-        q.add_argument("--engine", default="inprocess", choices=("inprocess", "fmpy",
-                                                                 "libcosim"))
+        q.add_argument("--engine", choices=("native", "inprocess", "fmpy", "libcosim"),
+                       help="what runs each closed loop (default: native when its library "
+                       "is built, e.g. by 'fxsmc build', else inprocess; both give the same "
+                       "traces)")
         q.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler "
                        "(default: a LocalCluster)")
         q.add_argument("--workers", type=int, help="LocalCluster worker processes (default: "

@@ -36,6 +36,8 @@ def build(out=DEFAULT_OUT, log=print):
     built.update(native.build_native(out, log=log))
     log("build: ClosedLoop.ssp")
     built["ClosedLoop"] = ssp.pack(out / "ClosedLoop.ssp", built, ROOT / "ssp")
+    from . import cbuild                         # the native engine's library (--engine native)
+    built["engine"] = cbuild.build(out, log=log)
     return built
 
 

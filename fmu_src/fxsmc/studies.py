@@ -45,11 +45,14 @@ def _ok(rows):
     return [r for r in rows if r["status"] == "ok"]
 
 
-def summary(out, rows, varies, title="sweep"):
-    """DIR/summary.md and DIR/metrics.png: counts, failures, metric ranges per value."""
+def summary(out, rows, varies, title="sweep", engine=None):
+    """DIR/summary.md and DIR/metrics.png: counts, failures, metric ranges per value, and
+    the engine that ran the campaign."""
     from .plots import plt
     ok = _ok(rows)
     lines = [f"# {title}\n", f"{len(rows)} runs: {len(ok)} ok, {len(rows) - len(ok)} failed.\n"]
+    if engine:
+        lines.append(f"Engine: {engine}.\n")
     failed = [r for r in rows if r["status"] != "ok"]
     if failed:
         reasons = defaultdict(int)
@@ -90,13 +93,14 @@ def summary(out, rows, varies, title="sweep"):
 
 
 # -- the three studies ----------------------------------------------------------------------
-def run_study(name, out, workers=None, scheduler=None, engine="inprocess", resume=False):
+def run_study(name, out, workers=None, scheduler=None, engine=None, resume=False):
     spec = STUDIES[name]
+    engine = engine or campaign.default_engine()
     varies = [campaign.parse_vary(v) for v in spec["vary"]]
     rows = campaign.execute(out, spec["scenario"], varies, spec["fixed"], spec["samples"],
                             seed=1, engine=engine, workers=workers, scheduler=scheduler,
                             resume=resume, label=name)
-    summary(out, rows, varies, f"Study: {name}")
+    summary(out, rows, varies, f"Study: {name}", engine)
     figure = {"fixed-time": fixed_time_figure, "robustness": robustness_figure,
               "tradeoff": tradeoff_figure}[name]
     return rows, figure(out, rows)
