@@ -13,6 +13,7 @@ from . import engines, scenarios, simulate
 
 CASES = (
     ("inprocess", dict(engine="inprocess")),
+    ("native (the in-process loop in C)", dict(engine="native")),
     ("fmpy gauss-seidel, pythonfmu controller", dict(engine="fmpy", controller_fmu="python")),
     ("fmpy gauss-seidel, native controller", dict(engine="fmpy", controller_fmu="native")),
     ("fmpy gauss-seidel, native FMI 3 controller", dict(engine="fmpy", controller_fmu="fmi3")),
@@ -64,25 +65,28 @@ def run(scenario="example1-case1", repeat=5, log=print):
     path = engines.built_ssp(log=log)
     rows = []
     for label, opts in CASES:
-        opts = dict(opts, ssp=path) if opts["engine"] != "inprocess" else opts
+        opts = dict(opts, ssp=path) if opts["engine"] not in ("inprocess", "native") else opts
         engines.run(values, **opts)                 # warm-up: unpack, import, caches
         times = []
-        for i in range(repeat):
+        # a native run takes ~1 ms: more of them for a median that load does not dominate
+        for i in range(max(repeat, 50) if opts["engine"] == "native" else repeat):
             t0 = time.perf_counter()
             engines.run(values, **opts)
             times.append(time.perf_counter() - t0)
-            log(f"bench: {label} run {i + 1}/{repeat}: {times[-1]:.3f} s")
+            if opts["engine"] != "native":
+                log(f"bench: {label} run {i + 1}/{repeat}: {times[-1]:.3f} s")
         rows.append({"engine": label, "us_per_step": 1e6 * statistics.median(times) / n,
-                     "us_per_step_min": 1e6 * min(times) / n, "runs": repeat})
+                     "us_per_step_min": 1e6 * min(times) / n, "runs": len(times)})
     if scenario == "example1-case1":
         rows += c_host_rows(path, repeat, log)
     by = {r["engine"]: r["us_per_step"] for r in rows}
     speedup = (by["fmpy gauss-seidel, pythonfmu controller"]
                / by["fmpy gauss-seidel, native controller"])
+    native_speedup = by["inprocess"] / by["native (the in-process loop in C)"]
     return {"scenario": scenario, "steps": n, "repeat": repeat,
             "machine": f"{platform.machine()}, {platform.python_implementation()} "
                        f"{platform.python_version()}", "results": rows,
-            "fmpy_native_speedup": speedup}
+            "fmpy_native_speedup": speedup, "native_engine_speedup": native_speedup}
 
 
 def table(result):
@@ -93,4 +97,6 @@ def table(result):
         lines.append(f"{r['engine']:48s} {r['us_per_step']:10.3f} {r['us_per_step_min']:10.3f}")
     lines.append(f"fmpy gauss-seidel: native controller {result['fmpy_native_speedup']:.2f}x "
                  "faster per step than the pythonfmu one")
+    lines.append(f"native engine: {result['native_engine_speedup']:.1f}x faster per run than "
+                 "inprocess (target >= 40x)")
     return "\n".join(lines)

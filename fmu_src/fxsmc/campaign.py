@@ -307,36 +307,49 @@ class _client:
             self.cluster.close()
 
 
-def scale_benchmark(n_runs=20, scenario="example1-case1", log=print):
+def scale_benchmark(n_runs=20, scenario="example1-case1", log=print, native_runs=None):
     """Runs per second: serial in one process, on a LocalCluster of 1 and of 2 workers (the
-    in-process engine), and the fmpy engine on 2 workers; cluster start-up not counted."""
+    in-process engine), the fmpy engine on 2 workers, and the native engine on 2 workers in
+    batched tasks as campaigns submit them (native_runs runs, default 20 * n_runs);
+    cluster start-up not counted."""
     from distributed import Client, LocalCluster, wait
+    from . import cbuild
     from .engines import built_ssp
     plan = [{"q0": -1.0 - 0.01 * i} for i in range(n_runs)]
     result = {"runs": n_runs, "scenario": scenario}
     t0 = time.perf_counter()
     for r in plan:
-        run_one(scenario, {}, r)
+        run_one(scenario, {}, r, "inprocess")
     serial = time.perf_counter() - t0
     result["serial_runs_per_s"] = n_runs / serial
     log(f"bench campaign: serial {n_runs / serial:.2f} runs/s")
     ssp = str(built_ssp())
-    for workers, engine in ((1, "inprocess"), (2, "inprocess"), (2, "fmpy")):
+    cbuild.ensure(log=log)
+    native_plan = [{"q0": -1.0 - 0.01 * i} for i in range(native_runs or 20 * n_runs)]
+    for workers, engine, runs_ in ((1, "inprocess", plan), (2, "inprocess", plan),
+                                   (2, "fmpy", plan), (2, "native", native_plan)):
         with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                           dashboard_address=None, silence_logs=40) as cluster, \
                 Client(cluster) as client:
-            # warm-up: import fxsmc (and unpack the FMUs) on every worker
+            # warm-up: import fxsmc (and unpack the FMUs, load the library) on every worker
             wait([client.submit(run_one, scenario, {"stop": 0.01}, {"q0": float(i)}, engine,
                                 ssp, pure=False) for i in range(2 * workers)])
+            size = batch_size(engine, len(runs_), workers)
+            batches = [[(str(i), r) for i, r in enumerate(runs_[j:j + size], j)]
+                       for j in range(0, len(runs_), size)]
             t0 = time.perf_counter()
-            wait([client.submit(run_one, scenario, {}, r, engine, ssp, pure=False)
-                  for r in plan])
+            wait([client.submit(run_batch, scenario, {}, b, engine, ssp, pure=False)
+                  for b in batches])
             dt = time.perf_counter() - t0
         key = f"{engine}_{workers}_workers_runs_per_s"
-        result[key] = n_runs / dt
-        log(f"bench campaign: {engine}, {workers} worker(s): {n_runs / dt:.2f} runs/s")
+        result[key] = len(runs_) / dt
+        log(f"bench campaign: {engine}, {workers} worker(s), {size} run(s) per task: "
+            f"{len(runs_) / dt:.2f} runs/s")
     one, two = result["inprocess_1_workers_runs_per_s"], result["inprocess_2_workers_runs_per_s"]
     result["scaling_2_over_1"] = two / one
     # what Dask adds to each run, against the same run in one plain process
     result["dask_overhead_per_run_fraction"] = (1.0 / one - serial / n_runs) / (serial / n_runs)
+    result["native_over_inprocess_2_workers"] = result["native_2_workers_runs_per_s"] / two
+    log(f"bench campaign: native batched / inprocess on 2 workers: "
+        f"{result['native_over_inprocess_2_workers']:.1f}x (target >= 25x)")
     return result

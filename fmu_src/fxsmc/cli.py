@@ -357,8 +357,10 @@ def build_parser():
     s.add_argument("--repeat", type=int, default=5, help="timed runs per engine (default 5)")
     s.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
     s.add_argument("--campaign", action="store_true", help="instead: campaign runs per second "
-                   "(serial, Dask LocalCluster with 1 and 2 workers, fmpy engine)")
-    s.add_argument("--runs", type=int, default=20, help="runs per campaign measurement")
+                   "(serial, Dask LocalCluster with 1 and 2 workers, fmpy engine, native engine in "
+                   "batched tasks)")
+    s.add_argument("--runs", type=int, default=20, help="runs per campaign measurement "
+                   "(the native engine runs 20 times as many)")
     s.set_defaults(func=cmd_bench)
 
     def campaign_opts(q):

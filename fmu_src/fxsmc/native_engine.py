@@ -10,6 +10,7 @@ name differs), and choice parameters are their 1-based position in the row's cho
 the FMI Enumerations number them.
 """
 import ctypes
+import functools
 
 import numpy as np
 
@@ -94,8 +95,12 @@ _LIB = {}
 
 
 def library(out=None):
-    """The engine's library, built if missing or stale, loaded once per process."""
-    path = str(cbuild.ensure(out))
+    """The engine's library, built if missing or stale, loaded once per process (a process
+    cannot load a rebuilt copy from the same path: it keeps the first)."""
+    path = str(cbuild.library_path(out))
+    if path in _LIB:
+        return _LIB[path]
+    cbuild.ensure(out)
     if path not in _LIB:
         lib = ctypes.CDLL(path)
         dp = ctypes.POINTER(ctypes.c_double)
@@ -143,9 +148,10 @@ def _check_layout(lib):
         raise RuntimeError("the C trace columns are not fxsmc.simulate's")
 
 
+@functools.lru_cache(maxsize=None)
 def _controller_variables():
     vs = native.variables()
-    return vs + [native.time_variable(len(vs))]
+    return tuple(vs + [native.time_variable(len(vs))])
 
 
 def controller_values(values):
