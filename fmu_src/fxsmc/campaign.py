@@ -127,14 +127,15 @@ def run_key(index, varied):
     return f"{index}-{hashlib.sha1(text.encode()).hexdigest()[:10]}"
 
 
-def run_one(scenario, fixed, varied, engine="inprocess", ssp=None):
+def run_one(scenario, fixed, varied, engine="inprocess", ssp=None, library=None):
     """One closed loop; a row of metrics with status ok, or status failed and the reason.
-    Module level, so that Dask workers can import and call it."""
+    Module level, so that Dask workers can import and call it. ssp: the FMU engines' SSP;
+    library: the native engine's library (both built by the campaign before it starts)."""
     from . import engines
     try:
         values = scenarios.values(scenario, **dict(fixed, **varied))
         check_parameters(values)
-        trace = engines.run(values, engine, ssp=ssp,
+        trace = engines.run(values, engine, ssp=ssp, library=library,
                             order="jacobi" if engine == "libcosim" else "gauss-seidel")
         m = metrics.compute(trace, values["sigma"])
         row = {k: m[k] for k in ("IAE", "ISE", "peak_u", "u_total_variation",
@@ -232,9 +233,9 @@ def batch_size(engine, n_runs, n_workers):
     return max(1, min(BATCH.get(engine, 1), math.ceil(n_runs / (4 * max(1, n_workers)))))
 
 
-def run_batch(scenario, fixed, batch, engine="inprocess", ssp=None):
+def run_batch(scenario, fixed, batch, engine="inprocess", ssp=None, library=None):
     """run_one for each (key, varied) of a batch, in one Dask task: [(key, varied, row)]."""
-    return [(k, r, run_one(scenario, fixed, r, engine, ssp)) for k, r in batch]
+    return [(k, r, run_one(scenario, fixed, r, engine, ssp, library)) for k, r in batch]
 
 
 def execute(out, scenario, varies, fixed=None, samples=1, seed=0, engine=None,
@@ -252,10 +253,10 @@ def execute(out, scenario, varies, fixed=None, samples=1, seed=0, engine=None,
     table = Table(os.path.join(out, "runs.csv"), names, resume)
     todo = [(run_key(i, r), r) for i, r in enumerate(plan)]
     todo = [(k, r) for k, r in todo if k not in table.done]
-    ssp_path = None
+    ssp_path = library = None
     if engine == "native":
         from . import cbuild
-        cbuild.ensure(log=log)                     # built once, before the workers start
+        library = str(cbuild.ensure(log=log))      # built once, before the workers start
     elif engine != "inprocess":
         from .engines import built_ssp
         ssp_path = str(built_ssp())                # built once, before the workers start
@@ -269,7 +270,7 @@ def execute(out, scenario, varies, fixed=None, samples=1, seed=0, engine=None,
                     f"worker(s), {size} run(s) per task")
                 batches = [todo[i:i + size] for i in range(0, len(todo), size)]
                 futures = [client.submit(run_batch, scenario, fixed, b, engine, ssp_path,
-                                         key=f"runs-{b[0][0]}-{len(b)}", pure=False,
+                                         library, key=f"runs-{b[0][0]}-{len(b)}", pure=False,
                                          retries=2) for b in batches]
                 from distributed import as_completed
                 for fut in as_completed(futures):
@@ -324,7 +325,7 @@ def scale_benchmark(n_runs=20, scenario="example1-case1", log=print, native_runs
     result["serial_runs_per_s"] = n_runs / serial
     log(f"bench campaign: serial {n_runs / serial:.2f} runs/s")
     ssp = str(built_ssp())
-    cbuild.ensure(log=log)
+    library = str(cbuild.ensure(log=log))
     native_plan = [{"q0": -1.0 - 0.01 * i} for i in range(native_runs or 20 * n_runs)]
     for workers, engine, runs_ in ((1, "inprocess", plan), (2, "inprocess", plan),
                                    (2, "fmpy", plan), (2, "native", native_plan)):
@@ -333,12 +334,12 @@ def scale_benchmark(n_runs=20, scenario="example1-case1", log=print, native_runs
                 Client(cluster) as client:
             # warm-up: import fxsmc (and unpack the FMUs, load the library) on every worker
             wait([client.submit(run_one, scenario, {"stop": 0.01}, {"q0": float(i)}, engine,
-                                ssp, pure=False) for i in range(2 * workers)])
+                                ssp, library, pure=False) for i in range(2 * workers)])
             size = batch_size(engine, len(runs_), workers)
             batches = [[(str(i), r) for i, r in enumerate(runs_[j:j + size], j)]
                        for j in range(0, len(runs_), size)]
             t0 = time.perf_counter()
-            wait([client.submit(run_batch, scenario, {}, b, engine, ssp, pure=False)
+            wait([client.submit(run_batch, scenario, {}, b, engine, ssp, library, pure=False)
                   for b in batches])
             dt = time.perf_counter() - t0
         key = f"{engine}_{workers}_workers_runs_per_s"

@@ -94,13 +94,16 @@ def fill(struct_type, values):
 _LIB = {}
 
 
-def library(out=None):
-    """The engine's library, built if missing or stale, loaded once per process (a process
-    cannot load a rebuilt copy from the same path: it keeps the first)."""
-    path = str(cbuild.library_path(out))
-    if path in _LIB:
-        return _LIB[path]
-    cbuild.ensure(out)
+def library(out=None, path=None):
+    """The engine's library, loaded once per process (a process cannot load a rebuilt copy
+    from the same path: it keeps the first): `path` as it is (a campaign's workers get the
+    one the campaign built), else the one in `out` (default build/out), built if missing or
+    stale."""
+    if path is None:
+        path = str(cbuild.library_path(out))
+        if path not in _LIB:
+            cbuild.ensure(out)
+    path = str(path)
     if path not in _LIB:
         lib = ctypes.CDLL(path)
         dp = ctypes.POINTER(ctypes.c_double)
@@ -174,10 +177,11 @@ def setup(values):
     return s
 
 
-def run(values, progress=None, out=None):
+def run(values, progress=None, out=None, library_path=None):
     """fxsmc.simulate.run in C: the same dict of arrays, bit for bit. Errors raise what the
-    in-process loop raises (ParameterError, SimulationError, Diverged) with C's message."""
-    lib = library(out)
+    in-process loop raises (ParameterError, SimulationError, Diverged) with C's message.
+    library_path: a built library to use as it is (default: build/out's, or out's)."""
+    lib = library(out, library_path)
     s = setup(values)
     ctrl = controller_values(values)
     names = COLUMNS + INPUT_COLUMNS

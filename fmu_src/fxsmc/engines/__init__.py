@@ -11,15 +11,16 @@ ENGINES = ("inprocess", "fmpy", "libcosim", "native")
 
 
 def run(values, engine="inprocess", progress=None, order="gauss-seidel", wire_u_applied=True,
-        ssp=None, controller_fmu=None):
+        ssp=None, controller_fmu=None, library=None):
     """The trace of one run. FMU engines: `ssp` (default: the built one) and, to run another
-    controller FMU than the SSD's (the native one), controller_fmu = python | native | fmi3."""
+    controller FMU than the SSD's (the native one), controller_fmu = python | native | fmi3.
+    native: `library`, the engine library to use (default: build/out's, built if needed)."""
     if engine == "inprocess":
         from ..simulate import run as run_inprocess
         return run_inprocess(values, progress=progress)
     if engine == "native":
         from .native import run as run_native
-        return run_native(values, progress=progress)
+        return run_native(values, progress=progress, library_path=library)
     from .. import ssp as ssp_module
     path = ssp if ssp is not None else built_ssp()
     if engine == "fmpy":
