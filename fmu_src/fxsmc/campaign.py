@@ -127,14 +127,15 @@ def run_key(index, varied):
     return f"{index}-{hashlib.sha1(text.encode()).hexdigest()[:10]}"
 
 
-def run_one(scenario, fixed, varied, engine="inprocess", ssp=None):
+def run_one(scenario, fixed, varied, engine="inprocess", ssp=None, library=None):
     """One closed loop; a row of metrics with status ok, or status failed and the reason.
-    Module level, so that Dask workers can import and call it."""
+    Module level, so that Dask workers can import and call it. ssp: the FMU engines' SSP;
+    library: the native engine's library (both built by the campaign before it starts)."""
     from . import engines
     try:
         values = scenarios.values(scenario, **dict(fixed, **varied))
         check_parameters(values)
-        trace = engines.run(values, engine, ssp=ssp,
+        trace = engines.run(values, engine, ssp=ssp, library=library,
                             order="jacobi" if engine == "libcosim" else "gauss-seidel")
         m = metrics.compute(trace, values["sigma"])
         row = {k: m[k] for k in ("IAE", "ISE", "peak_u", "u_total_variation",
@@ -213,10 +214,38 @@ class Progress:
                   f"{time.perf_counter() - self.t0:.0f} s", file=sys.stderr, flush=True)
 
 
-def execute(out, scenario, varies, fixed=None, samples=1, seed=0, engine="inprocess",
-            scheduler=None, workers=None, resume=False, label="sweep"):
+def default_engine():
+    """The engine campaigns use when none is named: native once its library is built
+    (build/out/libfxsmc_engine.so, by `fxsmc build` or an earlier native run; rebuilt on use
+    when its sources changed), else inprocess. Both give the same trace bit for bit."""
+    from . import cbuild
+    return "native" if cbuild.library_path().exists() else "inprocess"
+
+
+# Runs per Dask task: a task costs the scheduler and the worker a few ms, which is nothing
+# next to an in-process run (~0.1 s) but more than a native one (~2 ms).
+BATCH = {"native": 50, "inprocess": 4}
+
+
+def batch_size(engine, n_runs, n_workers):
+    """Runs per task: up to BATCH[engine], but small enough that every worker gets about
+    four tasks (so that the last tasks do not leave workers idle)."""
+    return max(1, min(BATCH.get(engine, 1), math.ceil(n_runs / (4 * max(1, n_workers)))))
+
+
+def run_batch(scenario, fixed, batch, engine="inprocess", ssp=None, library=None):
+    """run_one for each (key, varied) of a batch, in one Dask task: [(key, varied, row)]."""
+    return [(k, r, run_one(scenario, fixed, r, engine, ssp, library)) for k, r in batch]
+
+
+def execute(out, scenario, varies, fixed=None, samples=1, seed=0, engine=None,
+            scheduler=None, workers=None, resume=False, label="sweep", log=None):
     """Run a campaign on Dask (a LocalCluster, or `scheduler`); returns the rows of
-    runs.csv. Runs already in runs.csv are skipped with resume=True."""
+    runs.csv. Runs already in runs.csv are skipped with resume=True. engine None: the
+    default_engine(). Runs go to the workers in batches (batch_size); each row is still
+    written as its batch arrives, and a failed run is still its own failed row."""
+    engine = engine or default_engine()
+    log = log or (lambda s: print(s, file=sys.stderr, flush=True))
     fixed = dict(fixed or {})
     os.makedirs(out, exist_ok=True)
     plan = runs(varies, samples, seed)
@@ -224,23 +253,30 @@ def execute(out, scenario, varies, fixed=None, samples=1, seed=0, engine="inproc
     table = Table(os.path.join(out, "runs.csv"), names, resume)
     todo = [(run_key(i, r), r) for i, r in enumerate(plan)]
     todo = [(k, r) for k, r in todo if k not in table.done]
-    ssp_path = None
-    if engine != "inprocess":
+    ssp_path = library = None
+    if engine == "native":
+        from . import cbuild
+        library = str(cbuild.ensure(log=log))      # built once, before the workers start
+    elif engine != "inprocess":
         from .engines import built_ssp
         ssp_path = str(built_ssp())                # built once, before the workers start
-    progress = Progress(len(todo), label)
+    progress = Progress(len(todo), f"{label} ({engine} engine)")
     try:
         if todo:
             with _client(scheduler, workers) as client:
-                futures = {client.submit(run_one, scenario, fixed, r, engine, ssp_path,
-                                         key=f"run-{k}", pure=False, retries=2): (k, r)
-                           for k, r in todo}
+                n_workers = sum(client.nthreads().values()) or 1
+                size = batch_size(engine, len(todo), n_workers)
+                log(f"{label}: {len(todo)} runs on the {engine} engine, {n_workers} "
+                    f"worker(s), {size} run(s) per task")
+                batches = [todo[i:i + size] for i in range(0, len(todo), size)]
+                futures = [client.submit(run_batch, scenario, fixed, b, engine, ssp_path,
+                                         library, key=f"runs-{b[0][0]}-{len(b)}", pure=False,
+                                         retries=2) for b in batches]
                 from distributed import as_completed
                 for fut in as_completed(futures):
-                    k, r = futures[fut]
-                    result = fut.result()
-                    table.add(k, r, result)
-                    progress.update(result["status"] != "ok")
+                    for k, r, result in fut.result():
+                        table.add(k, r, result)
+                        progress.update(result["status"] != "ok")
     finally:
         table.close()
     with open(table.path, newline="") as fh:
@@ -272,36 +308,49 @@ class _client:
             self.cluster.close()
 
 
-def scale_benchmark(n_runs=20, scenario="example1-case1", log=print):
+def scale_benchmark(n_runs=20, scenario="example1-case1", log=print, native_runs=None):
     """Runs per second: serial in one process, on a LocalCluster of 1 and of 2 workers (the
-    in-process engine), and the fmpy engine on 2 workers; cluster start-up not counted."""
+    in-process engine), the fmpy engine on 2 workers, and the native engine on 2 workers in
+    batched tasks as campaigns submit them (native_runs runs, default 20 * n_runs);
+    cluster start-up not counted."""
     from distributed import Client, LocalCluster, wait
+    from . import cbuild
     from .engines import built_ssp
     plan = [{"q0": -1.0 - 0.01 * i} for i in range(n_runs)]
     result = {"runs": n_runs, "scenario": scenario}
     t0 = time.perf_counter()
     for r in plan:
-        run_one(scenario, {}, r)
+        run_one(scenario, {}, r, "inprocess")
     serial = time.perf_counter() - t0
     result["serial_runs_per_s"] = n_runs / serial
     log(f"bench campaign: serial {n_runs / serial:.2f} runs/s")
     ssp = str(built_ssp())
-    for workers, engine in ((1, "inprocess"), (2, "inprocess"), (2, "fmpy")):
+    library = str(cbuild.ensure(log=log))
+    native_plan = [{"q0": -1.0 - 0.01 * i} for i in range(native_runs or 20 * n_runs)]
+    for workers, engine, runs_ in ((1, "inprocess", plan), (2, "inprocess", plan),
+                                   (2, "fmpy", plan), (2, "native", native_plan)):
         with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                           dashboard_address=None, silence_logs=40) as cluster, \
                 Client(cluster) as client:
-            # warm-up: import fxsmc (and unpack the FMUs) on every worker
+            # warm-up: import fxsmc (and unpack the FMUs, load the library) on every worker
             wait([client.submit(run_one, scenario, {"stop": 0.01}, {"q0": float(i)}, engine,
-                                ssp, pure=False) for i in range(2 * workers)])
+                                ssp, library, pure=False) for i in range(2 * workers)])
+            size = batch_size(engine, len(runs_), workers)
+            batches = [[(str(i), r) for i, r in enumerate(runs_[j:j + size], j)]
+                       for j in range(0, len(runs_), size)]
             t0 = time.perf_counter()
-            wait([client.submit(run_one, scenario, {}, r, engine, ssp, pure=False)
-                  for r in plan])
+            wait([client.submit(run_batch, scenario, {}, b, engine, ssp, library, pure=False)
+                  for b in batches])
             dt = time.perf_counter() - t0
         key = f"{engine}_{workers}_workers_runs_per_s"
-        result[key] = n_runs / dt
-        log(f"bench campaign: {engine}, {workers} worker(s): {n_runs / dt:.2f} runs/s")
+        result[key] = len(runs_) / dt
+        log(f"bench campaign: {engine}, {workers} worker(s), {size} run(s) per task: "
+            f"{len(runs_) / dt:.2f} runs/s")
     one, two = result["inprocess_1_workers_runs_per_s"], result["inprocess_2_workers_runs_per_s"]
     result["scaling_2_over_1"] = two / one
     # what Dask adds to each run, against the same run in one plain process
     result["dask_overhead_per_run_fraction"] = (1.0 / one - serial / n_runs) / (serial / n_runs)
+    result["native_over_inprocess_2_workers"] = result["native_2_workers_runs_per_s"] / two
+    log(f"bench campaign: native batched / inprocess on 2 workers: "
+        f"{result['native_over_inprocess_2_workers']:.1f}x (target >= 25x)")
     return result
