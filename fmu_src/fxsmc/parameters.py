@@ -165,6 +165,12 @@ TABLE = (
     _p("observer_sigma", "observer", 0.5, "sigma of the observer's Phi (3.22)", "σ", "",
        UNIT_INTERVAL),
     _p("observer_k3", "observer", 4.0, "k3 of the observer's Phi (3.22)", "k3"),
+    _p("observer_tau", "observer", 0.0, "time constant of a filtered derivative tau*D' + D = E' "
+       "used for E' in (3.20) (noise-robust; docs/study-noise.md); 0 disables it", "τ", "s",
+       NONNEGATIVE),
+    _p("observer_L", "observer", 0.0, "Lipschitz constant of E' for Levant's robust exact "
+       "differentiator used for E' in (3.20) (noise-robust; docs/study-noise.md); 0 disables "
+       "it; not together with observer_tau", "L", "rad/s3", NONNEGATIVE),
     # -- plant: the single-link manipulator of section 4 ------------------------------------
     _p("m", "plant", 1.0, "true inertia m of m*q'' + b*q' + n*sin(q) = u + d", "m", "kg.m2"),
     _p("b_viscous", "plant", 1.0, "true viscous friction b of the manipulator "

@@ -30,7 +30,8 @@ class SampledController:
         if values["observer"]:
             o = component(values, "observer")
             self.observer = Observer(o["alpha"], o["beta"], o["observer_sigma"],
-                                     o["observer_k3"], self.b)
+                                     o["observer_k3"], self.b, tau=o["observer_tau"],
+                                     L=o["observer_L"])
         self.u_last = 0.0
 
     def retune(self, values):

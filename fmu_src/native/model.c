@@ -437,20 +437,44 @@ static double saturate(double u, double u_max)
 }
 
 /* -- fxsmc.observer.Observer ------------------------------------------------------------------ */
+#define LEVANT_LAMBDA1 1.5          /* Levant's gains of the first-order differentiator */
+#define LEVANT_LAMBDA0 1.1
+
 static int make_observer(FxObserver *o, double alpha, double beta, double sigma, double k3,
-                         double b, char *msg, size_t size)
+                         double b, double tau, double L, char *msg, size_t size)
 {
     int pe = PY_OK;
     memset(o, 0, sizeof *o);            /* reset(): t None, E = E_hat = E_dot = f = d_hat = 0 */
+    if (tau > 0.0 && L > 0.0) {
+        append(msg, size, "invalid parameter: observer_tau = %g and observer_L = %g: choose "
+               "one noise-robust derivative (set the other to 0)", tau, L);
+        return -1;
+    }
     o->alpha = alpha;
     o->beta = beta;
     o->b = b;
+    o->tau = tau;
+    o->L = L;
+    o->levant_k1 = LEVANT_LAMBDA1 * sqrt(L);
+    o->levant_k0 = LEVANT_LAMBDA0 * L;
     return make_phi(&o->phi, sigma, k3, &pe, msg, size);
+}
+
+/* Observer._levant: one sampled step of Levant's robust exact differentiator of E (predict
+   z0 to t, correct with the error to the new sample); returns z1, the estimate of E'. */
+static double levant_step(FxObserver *o, double E, double h)
+{
+    double z0 = o->z0 + h * o->E_dot;   /* E_dot is z1 */
+    double e = z0 - E;
+    double s = (double)((e > 0.0) - (e < 0.0));
+    o->z0 = z0 - h * o->levant_k1 * sqrt(fabs(e)) * s;
+    return o->E_dot - h * o->levant_k0 * s;
 }
 
 /* Observer.update: advance to the sample at time t; u_applied is the u the plant
    integrated since the last sample. Explicit Euler for xi (3.19), the backward difference
-   for E' ((3.21) printed forward, paper-notes 2), E_hat by (3.22). Returns 0 or -1. */
+   for E' ((3.21) printed forward, paper-notes 2) or its noise-robust estimate, E_hat by
+   (3.22). Returns 0 or -1. */
 static int observer_update(FxObserver *o, double t, double x2, double f, double u_applied,
                            int *pe, char *msg, size_t size)
 {
@@ -460,6 +484,7 @@ static int observer_update(FxObserver *o, double t, double x2, double f, double 
         o->xi = x2;                     /* xi0 = None: the first x2, so E(0) = 0 */
         E = x2 - o->xi;
         o->E_dot = 0.0;
+        o->z0 = E;
     } else {
         h = t - o->t;
         if (!(h > 0.0)) {
@@ -472,7 +497,12 @@ static int observer_update(FxObserver *o, double t, double x2, double f, double 
         xi = o->xi + h * (o->f + o->b * u_applied + o->alpha * o->E);      /* (3.19) */
         o->xi = xi;
         E = x2 - o->xi;
-        o->E_dot = (E - o->E) / h;                                        /* (3.21), backward */
+        if (o->tau > 0.0)                                                 /* tau*D' + D = E' */
+            o->E_dot = (o->tau * o->E_dot + (E - o->E)) / (o->tau + h);
+        else if (o->L > 0.0)                                              /* Levant */
+            o->E_dot = levant_step(o, E, h);
+        else
+            o->E_dot = (E - o->E) / h;                                    /* (3.21), backward */
         E_hat_gain = (E - o->E) + h * o->beta * phi_odd(&o->phi, E_tilde, pe);   /* (3.22) */
         if (*pe != PY_OK) {
             append(msg, size, "%s", py_error_text(*pe));
@@ -581,7 +611,8 @@ int fx_model_initialize(FxModel *m, char *msg, size_t size)
     m->has_observer = m->observer;
     if (m->has_observer
         && make_observer(&m->obs, v[VR_alpha], v[VR_beta], v[VR_observer_sigma],
-                         v[VR_observer_k3], m->b, msg, size))
+                         v[VR_observer_k3], m->b, v[VR_observer_tau], v[VR_observer_L],
+                         msg, size))
         return -1;
     m->u_last = 0.0;
     m->u_applied_connected = 0;

@@ -85,8 +85,11 @@ typedef struct {
 typedef struct {
     double alpha, beta, b;
     FxPhi phi;
+    double tau, L;                  /* noise-robust E': filtered (tau > 0), Levant (L > 0) */
+    double levant_k1, levant_k0;    /* lambda1*sqrt(L), lambda0*L */
     int started;                    /* Observer.t is not None */
     double t, xi, E, E_hat, E_dot, f, d_hat;
+    double z0;                      /* Levant's estimate of E */
 } FxObserver;
 
 #define FX_STRING_SIZE 64           /* longest controller name + room */
