@@ -115,3 +115,21 @@ def test_c_refuses_both_designs(native_fmus):
     with pytest.raises(FmuError, match="observer_tau = 0.01 and observer_L = 100"):
         unit.call("exitInitializationMode")
     unit.free()
+
+
+def test_the_noise_studys_smallest_configuration_runs(tmp_path):
+    """Two designs x no noise / the target noise, one period, one law, one seed: four runs
+    on Dask, no failure, the table, the figure, and Levant's TV(u) well below the paper's
+    observer's (the study measures about 7x at 10 ms)."""
+    grid = dict(studies.NOISE_GRID, designs=(("paper", {}), ("L=10", {"observer_L": 10.0})),
+                levels=((0.0, 0.0), (2e-3, 2e-2)), steps=(1e-2,), laws=("proposed",),
+                seeds=1, target=dict(studies.NOISE_GRID["target"], step=1e-2))
+    assert len(studies.noise_plan(grid)) == 4
+    rows, facts = studies.run_noise(str(tmp_path), workers=1, grid=grid)
+    assert len(rows) == 4 and facts["failed"] == 0
+    assert all(r["d_error_rms"] != "" for r in rows)
+    assert facts["designs"]["paper"]["TV_ratio"] == 1.0
+    assert facts["designs"]["L=10"]["TV_ratio"] > 3.0
+    assert facts["designs"]["L=10"]["d_error_rms"] < facts["designs"]["paper"]["d_error_rms"]
+    for name in ("runs.csv", "summary.md", "noise.md", "noise.png"):
+        assert (tmp_path / name).stat().st_size > 0

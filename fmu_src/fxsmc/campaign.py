@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from . import metrics, parameters, scenarios
 from .sampled import check_parameters
 
-METRIC_COLUMNS = ["IAE", "ISE", "peak_u", "u_total_variation"] + [
+METRIC_COLUMNS = ["IAE", "ISE", "peak_u", "u_total_variation", "d_error_rms"] + [
     f"settling_{b:g}" for b in metrics.BANDS] + ["reach_time_S"]
 
 
@@ -140,6 +140,7 @@ def run_one(scenario, fixed, varied, engine="inprocess", ssp=None):
         row = {k: m[k] for k in ("IAE", "ISE", "peak_u", "u_total_variation",
                                  "reach_time_S")}
         row.update({f"settling_{b}": m["settling_time"][b] for b in m["settling_time"]})
+        row["d_error_rms"] = metrics.d_error_rms(trace, values["m"])
         if not all(math.isfinite(row[k]) for k in ("IAE", "ISE", "peak_u")):
             raise ArithmeticError("a metric is not finite")
         return dict(row, status="ok", error="")
@@ -214,13 +215,17 @@ class Progress:
 
 
 def execute(out, scenario, varies, fixed=None, samples=1, seed=0, engine="inprocess",
-            scheduler=None, workers=None, resume=False, label="sweep"):
+            scheduler=None, workers=None, resume=False, label="sweep", plan=None):
     """Run a campaign on Dask (a LocalCluster, or `scheduler`); returns the rows of
-    runs.csv. Runs already in runs.csv are skipped with resume=True."""
+    runs.csv. Runs already in runs.csv are skipped with resume=True. `plan`: the runs
+    ([{name: value}]) when they are not the product of `varies` (e.g. paired values)."""
     fixed = dict(fixed or {})
     os.makedirs(out, exist_ok=True)
-    plan = runs(varies, samples, seed)
-    names = list(dict.fromkeys(v.name for v in varies))
+    if plan is None:
+        plan = runs(varies, samples, seed)
+        names = list(dict.fromkeys(v.name for v in varies))
+    else:
+        names = list(dict.fromkeys(k for r in plan for k in r))
     table = Table(os.path.join(out, "runs.csv"), names, resume)
     todo = [(run_key(i, r), r) for i, r in enumerate(plan)]
     todo = [(k, r) for k, r in todo if k not in table.done]

@@ -226,8 +226,10 @@ def cmd_sweep(args):
 def cmd_study(args):
     from . import studies
     _campaign_opts(args)
+    if args.samples is not None and args.samples < 1:
+        raise UsageError(f"--samples {args.samples}: must be >= 1")
     rows, facts = studies.run_study(args.name, args.out, args.workers, args.scheduler,
-                                    args.engine, args.resume)
+                                    args.engine, args.resume, args.samples)
     print(json.dumps(facts, indent=2, default=str))
     print(f"{len(rows)} runs -> {args.out}/runs.csv, summary.md, {args.name}.png")
 
@@ -383,9 +385,12 @@ def build_parser():
     campaign_opts(s)
     s.set_defaults(func=cmd_sweep)
 
-    s = sub.add_parser("study", help="one of the three documented studies: fixed-time, "
-                       "robustness, tradeoff")
-    s.add_argument("name", choices=("fixed-time", "robustness", "tradeoff"))
+    s = sub.add_parser("study", help="one of the documented studies: fixed-time, "
+                       "robustness, tradeoff, noise")
+    s.add_argument("name", choices=("fixed-time", "robustness", "tradeoff", "noise"))
+    s.add_argument("--samples", type=int, metavar="N",
+                   help="Monte Carlo samples per point (noise: seeds per noise level; "
+                   "default: the study's own, see docs/)")
     campaign_opts(s)
     s.set_defaults(func=cmd_study)
 

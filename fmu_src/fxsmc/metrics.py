@@ -28,3 +28,11 @@ def compute(trace, sigma):
         "settling_time": {f"{b:g}": settling_time(t, e1, b) for b in BANDS},
         "reach_time_S": settling_time(t, trace["S"], sigma),
     }
+
+
+def d_error_rms(trace, m=1.0):
+    """RMS over the samples of d/m - d_hat: the observer's error on the lumped disturbance of
+    (2.2) (the trace's d is the plant's torque; with the nominal model exact, the lumped
+    disturbance is that torque over the inertia m)."""
+    err = trace["d"] / m - trace["d_hat"]
+    return float(np.sqrt(np.mean(err ** 2)))

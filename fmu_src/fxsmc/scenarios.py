@@ -19,6 +19,12 @@ SCENARIOS = {
                     {"q0": -1.0, "controller": "li"}),
     "example2-liu": ("Example 2: Liu's controller (Table 1) from case 1",
                      {"q0": -1.0, "controller": "liu"}),
+    # The noise study's middle level and its recommended setting (docs/study-noise.md).
+    "example1-noisy": ("Example 1, case 1 with measurement noise (sigma_q = 2e-3 rad, "
+                       "sigma_qd = 2e-2 rad/s, seed 1) and the noise-robust observer "
+                       "recommended by the noise study (Levant's differentiator, L = 10)",
+                       {"q0": -1.0, "noise_q": 2e-3, "noise_qd": 2e-2, "noise_seed": 1.0,
+                        "observer_L": 10.0}),
 }
 
 

@@ -6,6 +6,10 @@ robustness   Monte Carlo over plant mismatch (±30 % on m, b, n), disturbance si
              and control period: IAE, peak |u| and failure rate per controller.
 tradeoff     a grid over lambda1, lambda2, k3, gamma: IAE against peak |u| (colour: total
              variation of u), Li's and Liu's points, settings whose theorems hold marked.
+noise        measurement noise on q and q' x observer design (the paper's (3.21), the
+             filtered derivative observer_tau, Levant's differentiator observer_L) and its
+             parameter x control period x law, Monte Carlo over noise seeds: TV(u), peak |u|,
+             IAE, RMS of d - d_hat; the targets of issue 12 and the TV-IAE front.
 """
 import math
 import os
@@ -89,9 +93,14 @@ def summary(out, rows, varies, title="sweep"):
         fh.write("\n".join(lines))
 
 
-# -- the three studies ----------------------------------------------------------------------
-def run_study(name, out, workers=None, scheduler=None, engine="inprocess", resume=False):
-    spec = STUDIES[name]
+# -- the studies ----------------------------------------------------------------------------
+def run_study(name, out, workers=None, scheduler=None, engine="inprocess", resume=False,
+              samples=None):
+    """One documented study; samples: Monte Carlo samples per point (None: the study's)."""
+    if name == "noise":
+        return run_noise(out, workers, scheduler, engine, resume,
+                         dict(NOISE_GRID, seeds=samples or NOISE_GRID["seeds"]))
+    spec = dict(STUDIES[name], **({"samples": samples} if samples else {}))
     varies = [campaign.parse_vary(v) for v in spec["vary"]]
     rows = campaign.execute(out, spec["scenario"], varies, spec["fixed"], spec["samples"],
                             seed=1, engine=engine, workers=workers, scheduler=scheduler,
@@ -223,3 +232,199 @@ def tradeoff_figure(out, rows):
             "best_IAE": {k: best[k] for k in ("lambda1", "lambda2", "k3", "gamma", "IAE",
                                               "peak_u")} if best else None,
             **{law: {k: m[k] for k in ("IAE", "peak_u")} for law, m in others.items()}}
+
+
+# -- the noise study ---------------------------------------------------------------------------
+# (sigma_q [rad], sigma_qd [rad/s]) pairs: none, low, the issue's (middle), high.
+NOISE_GRID = dict(
+    scenario="example1-case1",
+    levels=((0.0, 0.0), (5e-4, 5e-3), (2e-3, 2e-2), (5e-3, 5e-2)),
+    designs=(("paper", {}),)
+    + tuple((f"tau={x:g}", {"observer_tau": x}) for x in (0.005, 0.01, 0.02, 0.05, 0.1))
+    + tuple((f"L={x:g}", {"observer_L": x}) for x in (10.0, 30.0, 100.0, 300.0, 1000.0)),
+    steps=(1e-3, 5e-3, 1e-2),
+    laws=("proposed", "li", "liu"),
+    seeds=5,
+    target=dict(controller="proposed", step=1e-3, noise_q=2e-3, noise_qd=2e-2),
+)
+
+
+def noise_plan(grid):
+    """The runs of the noise study: every design (as its observer_tau, observer_L) x law x
+    period x noise level, `seeds` noise seeds per noisy level (one run without noise)."""
+    plan = []
+    for _, design in grid["designs"]:
+        for law in grid["laws"]:
+            for h in grid["steps"]:
+                for sq, sqd in grid["levels"]:
+                    for seed in range(grid["seeds"] if sq or sqd else 1):
+                        plan.append({"observer_tau": design.get("observer_tau", 0.0),
+                                     "observer_L": design.get("observer_L", 0.0),
+                                     "controller": law, "step": h, "noise_q": sq,
+                                     "noise_qd": sqd, "noise_seed": float(seed)})
+    return plan
+
+
+def design_name(grid, row):
+    for name, d in grid["designs"]:
+        if (_num(row["observer_tau"]) == d.get("observer_tau", 0.0)
+                and _num(row["observer_L"]) == d.get("observer_L", 0.0)):
+            return name
+    return "?"
+
+
+def run_noise(out, workers=None, scheduler=None, engine="inprocess", resume=False,
+              grid=NOISE_GRID):
+    plan = noise_plan(grid)
+    rows = campaign.execute(out, grid["scenario"], [], {}, engine=engine, workers=workers,
+                            scheduler=scheduler, resume=resume, label="noise", plan=plan)
+    summary(out, rows, [campaign.Vary(n) for n in ("noise_q", "noise_qd", "step")],
+            "Study: noise")
+    cells = noise_cells(grid, rows)
+    facts = noise_facts(grid, cells, rows)
+    noise_table(out, grid, cells, facts)
+    noise_figure(out, grid, cells, facts)
+    return rows, facts
+
+
+METRICS = ("u_total_variation", "peak_u", "IAE", "d_error_rms")
+
+
+def noise_cells(grid, rows):
+    """Mean of each metric over the seeds: {(design, law, h, sigma_q): {metric: mean}}."""
+    groups = defaultdict(list)
+    for r in rows:
+        groups[(design_name(grid, r), r["controller"], _num(r["step"]),
+                _num(r["noise_q"]))].append(r)
+    cells = {}
+    for key, rs in groups.items():
+        ok = _ok(rs)
+        cell = {m: (sum(_num(r[m]) for r in ok) / len(ok) if ok else math.nan)
+                for m in METRICS}
+        cell["runs"], cell["failed"] = len(rs), len(rs) - len(ok)
+        cells[key] = cell
+    return cells
+
+
+def noise_facts(grid, cells, rows):
+    """The issue's targets for every design at the target configuration, and the
+    recommendation: the design that meets all targets with the least TV(u) (None if none
+    does; then the front is what the page shows)."""
+    tg = grid["target"]
+    law, h, sq = tg["controller"], tg["step"], tg["noise_q"]
+    paper_noisy = cells[("paper", law, h, sq)]
+    paper_clean = cells[("paper", law, h, 0.0)]
+    designs = {}
+    for name, _ in grid["designs"]:
+        noisy, clean = cells[(name, law, h, sq)], cells[(name, law, h, 0.0)]
+        failed = sum(c["failed"] for k, c in cells.items() if k[0] == name)
+        t = {"TV": noisy["u_total_variation"], "peak_u": noisy["peak_u"],
+             "IAE": noisy["IAE"], "d_error_rms": noisy["d_error_rms"],
+             "IAE_noise_free": clean["IAE"], "TV_noise_free": clean["u_total_variation"],
+             "TV_ratio": paper_noisy["u_total_variation"] / noisy["u_total_variation"],
+             "IAE_vs_noise_free": noisy["IAE"] / clean["IAE"] - 1.0,
+             "IAE_noise_free_vs_paper": clean["IAE"] / paper_clean["IAE"] - 1.0,
+             "failed_runs": failed}
+        t["targets"] = {"TV <= paper/30": t["TV_ratio"] >= 30.0,
+                        "IAE within 10 % of noise-free": abs(t["IAE_vs_noise_free"]) <= 0.10,
+                        "noise-free IAE within 5 % of paper": abs(
+                            t["IAE_noise_free_vs_paper"]) <= 0.05,
+                        "no run fails": failed == 0}
+        designs[name] = t
+    meets = [n for n, t in designs.items() if n != "paper" and all(t["targets"].values())]
+    best = min(meets, key=lambda n: designs[n]["TV"]) if meets else None
+    front = pareto(grid, cells, law, h, sq)
+    return {"runs": len(rows), "failed": sum(r["status"] != "ok" for r in rows),
+            "target": tg, "designs": designs, "meets_all_targets": meets,
+            "recommended": best, "front": front}
+
+
+def pareto(grid, cells, law, h, sq):
+    """The designs on the TV-IAE front (no other has both less TV and less IAE)."""
+    pts = {n: (cells[(n, law, h, sq)]["u_total_variation"], cells[(n, law, h, sq)]["IAE"])
+           for n, _ in grid["designs"]}
+    return [n for n, (tv, iae) in pts.items()
+            if not any(t2 < tv and i2 < iae for m, (t2, i2) in pts.items() if m != n)]
+
+
+def noise_table(out, grid, cells, facts):
+    """DIR/noise.md: the targets per design, and every design x law x period at the target
+    noise level."""
+    tg = facts["target"]
+    lines = [f"# Noise study: targets at {tg['controller']}, h = {tg['step'] * 1e3:g} ms, "
+             f"sigma_q = {tg['noise_q']:g} rad, sigma_qd = {tg['noise_qd']:g} rad/s "
+             f"(mean over {grid['seeds']} seeds)\n",
+             "| design | TV(u) | paper's TV / TV | peak \\|u\\| | IAE | IAE vs noise-free | "
+             "noise-free IAE vs paper | RMS d - d_hat | failed | all targets |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for name, t in facts["designs"].items():
+        lines.append(f"| {name} | {t['TV']:.4g} | {t['TV_ratio']:.3g} | {t['peak_u']:.4g} | "
+                     f"{t['IAE']:.4f} | {100 * t['IAE_vs_noise_free']:+.1f} % | "
+                     f"{100 * t['IAE_noise_free_vs_paper']:+.1f} % | {t['d_error_rms']:.3g} | "
+                     f"{t['failed_runs']} | {'yes' if all(t['targets'].values()) else 'no'} |")
+    lines.append(f"\nRecommended (all targets, least TV): {facts['recommended']}. "
+                 f"TV-IAE front: {', '.join(facts['front'])}.\n")
+    sq = tg["noise_q"]
+    lines += [f"## Every law and period at sigma_q = {sq:g} rad (TV / IAE / RMS d - d_hat; "
+              "noise-free IAE)\n",
+              "| design | " + " | ".join(f"{law} {h * 1e3:g} ms" for law in grid["laws"]
+                                       for h in grid["steps"]) + " |",
+              "|---|" + "---|" * (len(grid["laws"]) * len(grid["steps"]))]
+    for name, _ in grid["designs"]:
+        cols = []
+        for law in grid["laws"]:
+            for h in grid["steps"]:
+                c, c0 = cells[(name, law, h, sq)], cells[(name, law, h, 0.0)]
+                cols.append(f"{c['u_total_variation']:.3g} / {c['IAE']:.3f} / "
+                            f"{c['d_error_rms']:.3g}; {c0['IAE']:.3f}"
+                            + (f" ({c['failed']} failed)" if c["failed"] else ""))
+        lines.append(f"| {name} | " + " | ".join(cols) + " |")
+    with open(os.path.join(out, "noise.md"), "w") as fh:
+        fh.write("\n".join(lines) + "\n")
+
+
+def noise_figure(out, grid, cells, facts):
+    """DIR/noise.png: TV(u) against IAE per law (columns) and period (rows) at the target
+    noise level, each design a point; the paper's observer with and without noise marked,
+    and the targets' lines where they apply (1 ms)."""
+    from .plots import plt
+    sq = facts["target"]["noise_q"]
+    laws, steps = grid["laws"], grid["steps"]
+    fig, ax = plt.subplots(len(steps), len(laws), figsize=(4.3 * len(laws), 3.4 * len(steps)),
+                           squeeze=False)
+    for i, h in enumerate(steps):
+        for j, law in enumerate(laws):
+            a = ax[i, j]
+            for fam, marker, color in (("tau=", "o", "C0"), ("L=", "s", "C1")):
+                names = [n for n, _ in grid["designs"] if n.startswith(fam)]
+                xs = [cells[(n, law, h, sq)]["IAE"] for n in names]
+                ys = [cells[(n, law, h, sq)]["u_total_variation"] for n in names]
+                a.plot(xs, ys, marker + "-", color=color, ms=5, lw=0.8,
+                       label={"tau=": "filtered derivative (observer_tau)",
+                              "L=": "Levant (observer_L)"}[fam])
+                for n, x, y in zip(names, xs, ys):
+                    a.annotate(n.split("=")[1], (x, y), fontsize=6, xytext=(3, 2),
+                               textcoords="offset points")
+            p, p0 = cells[("paper", law, h, sq)], cells[("paper", law, h, 0.0)]
+            a.plot(p["IAE"], p["u_total_variation"], "X", color="C3", ms=9,
+                   label="paper's observer, noisy")
+            a.plot(p0["IAE"], p0["u_total_variation"], "P", color="k", ms=8,
+                   label="paper's observer, no noise")
+            if h == facts["target"]["step"] and law == facts["target"]["controller"]:
+                a.axhline(p["u_total_variation"] / 30.0, color="C3", ls=":", lw=1,
+                          label="TV target: paper's / 30")
+                a.axvline(1.1 * p0["IAE"], color="k", ls=":", lw=1,
+                          label="IAE target: +10 % of noise-free")
+            a.set_yscale("log")
+            a.set_title(f"{law}, h = {h * 1e3:g} ms", fontsize=9)
+            a.grid(True, which="both", alpha=0.3)
+            if i == len(steps) - 1:
+                a.set_xlabel("IAE of e1 [rad s]")
+            if j == 0:
+                a.set_ylabel("total variation of u [N m]")
+    ax[0, 0].legend(fontsize=6, loc="best")
+    fig.suptitle(f"Noise: sigma_q = {sq:g} rad, sigma_qd = {facts['target']['noise_qd']:g} "
+                 f"rad/s, mean over {grid['seeds']} seeds (labels: tau [s] or L [rad/s3])")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "noise.png"), dpi=110)
+    plt.close(fig)
