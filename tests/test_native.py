@@ -138,7 +138,7 @@ def test_fmus_hold_binaries_sources_and_the_generated_header(native_fmus):
     assert f'#define FX_INSTANTIATION_TOKEN "{md3.guid}"' in header
     enum = dict(re.findall(r"VR_(\w+) = (\d+)", header))
     assert enum == {v.name: str(v.valueReference) for v in md3.modelVariables}
-    assert [v.valueReference for v in md2.modelVariables] == list(range(43))
+    assert [v.valueReference for v in md2.modelVariables] == list(range(len(native.variables())))
 
 
 def test_build_is_reproducible(native_fmus, tmp_path):
