@@ -20,7 +20,7 @@ from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
 from fxsmc import interface, native, parameters, scenarios, simulate, validate
-from fxsmc.plant import manipulator, reference
+from fxsmc.plant import manipulator, reference, sensor
 from fxsmc.engines.fmpy_master import FmuError, Unit
 from fxsmc.sampled import SampledController
 
@@ -88,9 +88,9 @@ def controller(native_fmus, version=2, values=None, name="c", init=True):
 
 
 def closed_loop(unit, values):
-    """fxsmc.simulate.run with the FMU as the controller: the same plant, reference and time
-    sampling; u_applied set at every step (as the fmpy master does)."""
-    plant, ref = manipulator(values), reference(values)
+    """fxsmc.simulate.run with the FMU as the controller: the same plant, sensor, reference
+    and time sampling; u_applied set at every step (as the fmpy master does)."""
+    plant, ref, meter = manipulator(values), reference(values), sensor(values)
     h, n = values["step"], simulate.steps(values)
     vin, vout = unit.vrs(INPUTS), unit.vrs(OUTPUTS)
     rows = np.empty((n + 1, len(simulate.COLUMNS)))
@@ -98,10 +98,12 @@ def closed_loop(unit, values):
     for k in range(n + 1):
         t = k * h
         q_r, qd_r, qdd_r = ref(t_sample)
-        unit.call("setReal", vin, [q, qd, q_r, qd_r, qdd_r, plant.f_nominal(q, qd), u_applied])
+        qm, qdm = meter.measure(q, qd)
+        unit.call("setReal", vin, [qm, qdm, q_r, qd_r, qdd_r, plant.f_nominal(qm, qdm),
+                                   u_applied])
         unit.call("doStep", t, h)
         u, S, e1, e2, d_hat = unit.call("getReal", vout)
-        rows[k] = (t, q, qd, q_r, e1, e2, S, u, plant.d(t_sample), d_hat)
+        rows[k] = (t, qm, qdm, q_r, e1, e2, S, u, plant.d(t_sample), d_hat)
         if k == n:
             break
         u_applied = plant.applied(u)
