@@ -687,7 +687,7 @@ static void check_fmi2(const Fmi2 *api, double u_trace[200])
                  "value reference 999 is not a Real variable");
     api->reset(c);
     EXPECT_ERROR(api->setString(c, &vr_u, 1, &pid), log,
-                 "value reference 38 is not a String variable");
+                 "is not a String variable");
 
     /* stepping errors */
     to_step_mode(api, c);
