@@ -9,7 +9,7 @@ import subprocess
 import tempfile
 from pathlib import Path
 
-from . import native
+from . import native, platforms
 
 ROOT = native.ROOT
 PLANT_SOURCES = ROOT / "plant" / "native"
@@ -18,10 +18,12 @@ LIBRARY = "libfxsmc_engine.so"
 C_FILES = (native.SOURCES / "model.c", PLANT_SOURCES / "pyrandom.c",
            PLANT_SOURCES / "manipulator.c", PLANT_SOURCES / "reference.c",
            ENGINE_SOURCES / "closed_loop.c")
-# The FMUs' options (fxsmc.native.CFLAGS: -ffp-contract=off keeps every + and * rounding as
-# in CPython) minus -fvisibility=hidden, so that ctypes sees the API; -Bsymbolic binds the
-# library's own calls to its own functions even next to a native FMU in the same process.
-CFLAGS = tuple(f for f in native.CFLAGS if f != "-fvisibility=hidden")
+# The FMUs' options on this machine (fxsmc.platforms: -ffp-contract=off keeps every + and *
+# rounding as in CPython) minus -fvisibility=hidden, so that ctypes sees the API; -Bsymbolic
+# binds the library's own calls to its own functions even next to a native FMU in the same
+# process.
+CFLAGS = tuple(f for f in platforms.COMMON_CFLAGS + platforms.NATIVE.cflags
+               if f != "-fvisibility=hidden")
 LDFLAGS = ("-shared", "-Wl,-z,defs", "-Wl,-Bsymbolic", "-lm")
 
 
@@ -36,7 +38,7 @@ def library_path(out=None):
 
 def _inputs():
     files = [*native.SOURCES.iterdir(), *PLANT_SOURCES.iterdir(), *ENGINE_SOURCES.iterdir(),
-             Path(native.__file__), Path(__file__),
+             Path(native.__file__), Path(platforms.__file__), Path(__file__),
              ROOT / "fmu_src" / "fxsmc" / "parameters.py",
              ROOT / "fmu_src" / "fxsmc" / "interface.py"]
     return [p for p in files if p.is_file()]
