@@ -375,7 +375,34 @@ def drive_from(unit, inputs, k0, h=1e-3):
     return out
 
 
-# -- errors: status error, a message like the Python face's, no crash -------------------------
+# -- errors: status error, a message naming the quantity, no crash ---------------------------
+# Failures are compared with the library's by condition, not by text: every message (the
+# library's and the C model's) writes what failed as `NAME = VALUE`; both must name the same
+# quantities in the same order with the same doubles (strings: the same names).
+NAMED = re.compile(r"(?:^|(?<=[ ;:,(]))([A-Za-z_]\w*) = (.*?)(?= at t = |: |; |, |\)|$)")
+
+
+def what_failed(message):
+    """[(name, value)] of every `NAME = VALUE` of a failure message (after the FMI call's
+    prefix); a value is a float when it reads as one, else None (a string)."""
+    message = re.split(r"returned (?:error|fatal): (?:fmi[23]\w+: )?", message)[-1]
+    named = []
+    for name, text in NAMED.findall(message):
+        try:
+            value = float(text)
+        except ValueError:
+            value = None
+        named.append((name, "nan" if value is not None and math.isnan(value) else value))
+    return named
+
+
+def failure(unit, *call):
+    """The message of a call that must fail with status error."""
+    with pytest.raises(FmuError, match="returned error") as err:
+        unit.call(*call)
+    return str(err.value)
+
+
 def python_message(bad):
     """What the pythonfmu face says of these values: fxsmc.fmi.Face.table_values."""
     problems = []
@@ -395,33 +422,22 @@ BAD_PARAMETERS = [
     {"u_max": -5e-324}, {"lambda2": -0.0},
     {"sigma": 1e16}, {"sigma": 1e15}, {"gamma": -(0.1 + 0.2)}, {"k3": -1e-05},
     {"li_xi": -123456789012345678.0}, {"beta": -math.inf}, {"sigma": 1.0},
+    {"sigma": 1.0000000000000002},           # %g would show "1"
     {"sigma": 1.5, "k3": -2.5, "controller": "x", "observer_sigma": 0.0},
 ]
 
 
 @pytest.mark.parametrize("version", [2, 3])
-@pytest.mark.parametrize("bad", BAD_PARAMETERS, ids=lambda b: repr(b)[1:-1])
-def test_bad_parameter_fails_initialization_with_the_python_message(native_fmus, bad, version):
+@pytest.mark.parametrize("bad", BAD_PARAMETERS, ids=lambda b: repr(b)[1:-1][:40])
+def test_bad_parameter_fails_initialization_naming_it(native_fmus, bad, version):
     unit = controller(native_fmus, version, init=False)
     unit.set_values(bad)
-    with pytest.raises(FmuError, match="exitInitializationMode returned error") as err:
-        unit.call("exitInitializationMode")
-    assert str(err.value).endswith(": " + python_message(bad))
+    message = failure(unit, "exitInitializationMode")
+    assert "invalid parameter: " in message
+    assert what_failed(message) == what_failed(python_message(bad))
+    assert [n for n, _ in what_failed(message)] == [n for n in (p.name for p in parameters.TABLE)
+                                                     if n in bad]
     unit.free()
-
-
-def test_the_messages_of_the_existing_fmu_tests(native_fmus):
-    """The messages tests/test_fmus.py expects of the pythonfmu FMU."""
-    PYTHONFMU_CASES = getattr(__import__("test_fmus"), "BAD_PARAMETERS", None)
-    if not PYTHONFMU_CASES:
-        pytest.skip("tests/test_fmus.py has no BAD_PARAMETERS")
-    for bad, message in PYTHONFMU_CASES:
-        unit = controller(native_fmus, 2, init=False)
-        unit.set_values(bad)
-        with pytest.raises(FmuError, match="returned error") as err:
-            unit.call("exitInitializationMode")
-        assert message in str(err.value)
-        unit.free()
 
 
 @pytest.mark.parametrize("version", [2, 3])
@@ -429,9 +445,9 @@ def test_bad_tunable_change_fails_the_next_step(native_fmus, version):
     unit = controller(native_fmus, version)
     unit.call("doStep", 0.0, 1e-3)
     unit.set_values({"lambda2": -3.0})
-    with pytest.raises(FmuError, match="doStep returned error: invalid parameter: "
-                                       "lambda2 = -3.0: must be finite and > 0"):
-        unit.call("doStep", 1e-3, 1e-3)
+    message = failure(unit, "doStep", 1e-3, 1e-3)
+    assert "invalid parameter: lambda2 = -3: must be finite and > 0" in message
+    assert what_failed(message) == what_failed(python_message({"lambda2": -3.0}))
     unit.free()
 
 
@@ -449,11 +465,11 @@ def test_non_finite_input_is_an_error(native_fmus, name, version, value):
 
 
 STEP_ERRORS = [
-    ((0.0, 0.0), "communicationStepSize = 0.0: must be finite and > 0"),
+    ((0.0, 0.0), "communicationStepSize = 0: must be finite and > 0"),
     ((0.0, -1e-3), "communicationStepSize = -0.001: must be finite and > 0"),
     ((0.0, math.nan), "communicationStepSize = nan: must be finite and > 0"),
     ((0.0, math.inf), "communicationStepSize = inf: must be finite and > 0"),
-    ((1e-3, 1e-3), "currentCommunicationPoint = 0.001 does not match the FMU's time 0.0"),
+    ((1e-3, 1e-3), "currentCommunicationPoint = 0.001 does not match the FMU's time 0 "),
     ((-1e-3, 1e-3), "currentCommunicationPoint = -0.001 does not match"),
     ((math.nan, 1e-3), "currentCommunicationPoint = nan does not match"),
 ]
@@ -530,29 +546,55 @@ def test_wrong_guid_or_token_does_not_instantiate(native_fmus):
         fmu.freeLibrary()
 
 
-def test_pow_errors_are_reported_like_python(native_fmus):
-    """0.0 ** negative and overflowing ** raise in Python; the FMU fails the step with the
-    same text (and, like Python, a saturated u does not hide them)."""
-    cases = [({"controller": "li", "li_alpha2": 0.5}, [0.5, 0.5, 0.5, 0.0, 0.0, 0.0, 0.0]),
-             ({"controller": "proposed"}, [1e300, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])]
-    for change, x in cases:
-        values = scenarios.values("example1-case1", u_max=10.0, **change)
-        with pytest.raises(ArithmeticError) as py:
-            SampledController(values).step(0.0, *x)
-        unit = controller(native_fmus, 2, fmu_parameters(values, "FixedTimeSMC"))
+OVERFLOWS = [
+    # 0 ** -0.5 in |e1| ** (alpha2 - 1) of Li's rate: u; a limit must not hide it
+    ("li-pole", {"controller": "li", "li_alpha2": 0.5}, [0.5, 0.5, 0.5, 0.0, 0.0, 0.0, 0.0]),
+    # a user's q = 1e300: Phi(e1) = k3 |e1| ** 1.2 overflows, so does S
+    ("q=1e300", {}, [1e300, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
+    ("q=-1e300-li", {"controller": "li"}, [-1e300, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
+    # S finite, Phi(S) overflows: u
+    ("S=1e300", {"controller": "proposed-discontinuous"},
+     [0.0, 1e300, 0.0, 0.0, 0.0, 0.0, 0.0]),
+    # f + b u_applied = 2e308 in the observer's xi (3.19) at the second step: d_hat
+    ("f=1e308", {}, [0.0, 0.0, 0.0, 0.0, 0.0, 1e308, 1e308]),
+]
+
+
+@pytest.mark.parametrize("version", [2, 3])
+@pytest.mark.parametrize("name,change,x", OVERFLOWS, ids=[c[0] for c in OVERFLOWS])
+def test_overflow_fails_naming_the_quantity_like_the_library(native_fmus, version, name,
+                                                             change, x):
+    """An input that overflows the law or the observer: the library raises ArithmeticError,
+    the FMU returns error; both name the same quantity with the same value (and the same
+    doubles in parentheses), at the same step."""
+    values = scenarios.values("example1-case1", u_max=10.0, **change)
+    lib = SampledController(values)
+    unit = controller(native_fmus, version, fmu_parameters(values, "FixedTimeSMC"))
+    for k in range(3):
         unit.call("setReal", unit.vrs(INPUTS), x)
-        with pytest.raises(FmuError) as err:
-            unit.call("doStep", 0.0, 1e-3)
-        assert str(err.value).endswith(": " + str(py.value))
-        unit.free()
+        try:
+            lib.step(k * 1e-3, *x[:6], u_applied=x[6] if k else None)
+        except ArithmeticError as exc:
+            py = str(exc)
+            break
+        unit.call("doStep", k * 1e-3, 1e-3)
+    else:
+        pytest.fail("the library did not fail")
+    message = failure(unit, "doStep", k * 1e-3, 1e-3)
+    assert what_failed(message) == what_failed(py)
+    assert what_failed(message)[0][0] in ("S", "u", "d_hat") and "overflowed" in message
+    unit.free()
 
 
 def test_overflowing_law_constants_are_an_invalid_parameter(native_fmus):
+    values = scenarios.values("example1-case1", controller="li", li_xi=1e-300)
+    with pytest.raises(ValueError) as py:
+        SampledController(values)
     unit = controller(native_fmus, 2, init=False)
     unit.set_values({"controller": "li", "li_xi": 1e-300})
-    with pytest.raises(FmuError, match=re.escape(
-            "invalid parameter: li_alpha1 = 0.5, li_xi = 1e-300: the constants ka, kb")):
-        unit.call("exitInitializationMode")
+    message = failure(unit, "exitInitializationMode")
+    assert "invalid parameter: li_alpha1 = 0.5, li_xi = 1e-300: the constants ka = " in message
+    assert what_failed(message) == what_failed(str(py.value))
     unit.free()
 
 

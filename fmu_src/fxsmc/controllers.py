@@ -6,7 +6,9 @@ S' = -(reaching law) + (d - d_hat); they differ in S and the reaching law.
 
 Per-step code: plain floats and `math` only.
 """
-from .functions import Phi, Xi, sig
+import math
+
+from .functions import InvalidConstant, Phi, Xi, power, sig
 
 
 class Proposed:
@@ -59,8 +61,11 @@ class SmoothedPower:
     def __init__(self, p, xi):
         self.p = p
         self.xi = xi
-        self.ka = (2.0 - p) * xi ** (p - 1.0)
-        self.kb = (p - 1.0) * xi ** (p - 2.0)
+        self.ka = (2.0 - p) * power(xi, p - 1.0)
+        self.kb = (p - 1.0) * power(xi, p - 2.0)
+        if not (math.isfinite(self.ka) and math.isfinite(self.kb)):   # a tiny xi, a huge p
+            raise InvalidConstant(f"the constants ka = {self.ka!r}, kb = {self.kb!r} of the "
+                                  f"C1 replacement below |e1| = xi are not finite")
 
     def value(self, e):
         if abs(e) < self.xi:
@@ -72,7 +77,7 @@ class SmoothedPower:
         a = abs(e)
         if a < self.xi:
             return self.ka + 2.0 * self.kb * a
-        return self.p * a ** (self.p - 1.0)
+        return self.p * power(a, self.p - 1.0)
 
 
 class Li:
@@ -95,7 +100,7 @@ class Li:
     def __call__(self, e1, e2, qdd_ref, f, b, d_hat):
         s = e2 + self.k1 * self.low.value(e1) + self.k2 * sig(e1, self.alpha2)
         rate = e2 * (self.k1 * self.low.slope(e1)
-                     + self.k2 * self.alpha2 * abs(e1) ** (self.alpha2 - 1.0))
+                     + self.k2 * self.alpha2 * power(abs(e1), self.alpha2 - 1.0))
         u = (-f - d_hat + qdd_ref - rate
              - self.k3 * sig(s, self.r1) - self.k4 * sig(s, self.r2)) / b
         return u, s
@@ -133,13 +138,18 @@ def make_law(v):
                         as_printed=(name == "proposed-as-printed"))
     if name == "proposed-discontinuous":
         return Discontinuous(v["lambda1"], v["lambda2"], v["k3"], v["gamma"])
-    if name == "li":
-        return Li(v["li_k1"], v["li_k2"], v["li_k3"], v["li_k4"], v["li_alpha1"],
-                  v["li_alpha2"], v["li_r1"], v["li_r2"], v["li_xi"])
-    if name == "liu":
-        return Liu(v["liu_k1"], v["liu_k2"], v["liu_c1"], v["liu_c2"], v["liu_alpha"],
-                   v["liu_beta"], v["liu_r1"], v["liu_r2"], v["liu_xi"])
-    raise ValueError(f"unknown controller {name!r}")
+    try:
+        if name == "li":
+            return Li(v["li_k1"], v["li_k2"], v["li_k3"], v["li_k4"], v["li_alpha1"],
+                      v["li_alpha2"], v["li_r1"], v["li_r2"], v["li_xi"])
+        if name == "liu":
+            return Liu(v["liu_k1"], v["liu_k2"], v["liu_c1"], v["liu_c2"], v["liu_alpha"],
+                       v["liu_beta"], v["liu_r1"], v["liu_r2"], v["liu_xi"])
+    except InvalidConstant as exc:           # name the parameters the constants come from
+        p, xi = ("li_alpha1", "li_xi") if name == "li" else ("liu_alpha", "liu_xi")
+        raise InvalidConstant(f"{p} = {v[p]!r}, {xi} = {v[xi]!r}: "
+                              + str(exc).replace("= xi", f"= {xi}")) from None
+    raise ValueError(f"controller = {name!r}: unknown")
 
 
 def saturate(u, u_max):

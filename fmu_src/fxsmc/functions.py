@@ -39,6 +39,17 @@ def phi_gains(sigma, k1):
     return k4, k5
 
 
+def power(a, p):
+    """a ** p for a >= 0, with +inf where the result does not fit a double (Python raises
+    OverflowError) or at the pole 0 ** negative (ZeroDivisionError): what C's pow returns,
+    so the C model computes the same doubles. The sampled controller checks S, u and d_hat
+    and names the one an infinity reaches (fxsmc.sampled)."""
+    try:
+        return a ** p
+    except (OverflowError, ZeroDivisionError):
+        return math.inf
+
+
 def _odd(f, y):
     """sign(y)*f(y), with sign(0) = 0."""
     if y > 0.0:
@@ -59,14 +70,14 @@ class Xi:
         a = abs(y)
         if a < 1.0:
             return self.k1 * math.sin(a) ** 2 + self.k2 * (a + 1.0)
-        return self.k3 * a ** 1.2
+        return self.k3 * power(a, 1.2)
 
     def slope(self, y):
         """dXi/d|y| (the bracket of (3.13))."""
         a = abs(y)
         if a < 1.0:
             return self.k1 * math.sin(2.0 * a) + self.k2
-        return 1.2 * self.k3 * a ** 0.2
+        return 1.2 * self.k3 * a ** 0.2          # |y| ** 0.2 < 1e62: cannot overflow
 
     def odd(self, y):
         return _odd(self.value, y)
@@ -88,7 +99,7 @@ class Phi:
             return self.k2 * a * (-a / s ** 2 + 2.0 / s + 1.0) + self.k5 * a * (self.k4 - a)
         if a < 1.0:
             return self.k1 * math.sin(a) ** 2 + self.k2 * (a + 1.0)
-        return self.k3 * a ** 1.2
+        return self.k3 * power(a, 1.2)
 
     def slope(self, y):
         """dPhi/d|y| (the bracket of (3.26), without its factor e2)."""
@@ -107,4 +118,4 @@ class Phi:
 
 def sig(y, p):
     """sig(y)^p = |y|^p sign(y): the power law of the comparison controllers."""
-    return math.copysign(abs(y) ** p, y) if y != 0.0 else 0.0
+    return math.copysign(power(abs(y), p), y) if y != 0.0 else 0.0

@@ -51,7 +51,8 @@ class Observer:
         else:
             h = t - self.t
             if not h > 0.0:
-                raise ValueError(f"observer: time must increase (from {self.t!r} to {t!r})")
+                raise ValueError(f"t = {t!r}: the observer's time must increase (its last "
+                                 f"sample was at t = {self.t!r})")
             E_tilde = self.E - self.E_hat
             self.xi += h * (self.f + self.b * u_applied + self.alpha * self.E)     # (3.19)
             E = x2 - self.xi

@@ -59,12 +59,20 @@ class SampledController:
         d_hat = 0.0
         if self.observer is not None:
             d_hat = self.observer.update(t, qd, f, u_applied)
+            if not math.isfinite(d_hat):
+                o = self.observer
+                raise ArithmeticError(f"d_hat = {d_hat!r} at t = {t:g}: the disturbance "
+                                      f"observer overflowed (E = {o.E!r}, E_hat = {o.E_hat!r})")
         e1 = q - q_ref
         e2 = qd - qd_ref
         u, S = self.law(e1, e2, qdd_ref, f, self.b, d_hat)
+        if not math.isfinite(S):
+            raise ArithmeticError(f"S = {S!r} at t = {t:g}: the sliding variable overflowed "
+                                  f"(e1 = {e1!r}, e2 = {e2!r})")
+        if not math.isfinite(u):            # before the limit: u_max would hide it
+            raise ArithmeticError(f"u = {u!r} at t = {t:g}: the control law overflowed "
+                                  f"(S = {S!r})")
         u = saturate(u, self.u_max)
-        if not math.isfinite(u):
-            raise ArithmeticError(f"u = {u!r} at t = {t:g}: the control law overflowed")
         self.u_last = u
         return Sample(u, S, e1, e2, d_hat)
 

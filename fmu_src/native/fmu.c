@@ -161,12 +161,12 @@ FxStatus fx_setup_experiment(FxInstance *inst, const char *fn, double start_time
 {
     char a[32], b[32];
     if (!isfinite(start_time)) {
-        fx_py_repr(a, sizeof a, start_time);
+        fx_format_number(a, sizeof a, start_time);
         return fx_fail(inst, "%s: startTime = %s: must be finite", fn, a);
     }
     if (stop_time_defined && !(stop_time >= start_time)) {
-        fx_py_repr(a, sizeof a, stop_time);
-        fx_py_repr(b, sizeof b, start_time);
+        fx_format_number(a, sizeof a, stop_time);
+        fx_format_number(b, sizeof b, start_time);
         return fx_fail(inst, "%s: stopTime = %s: must be >= startTime = %s", fn, a, b);
     }
     inst->s.time = start_time;
@@ -212,12 +212,12 @@ FxStatus fx_do_step(FxInstance *inst, const char *fn, double t, double h)
 {
     char a[32], b[32];
     if (!(h > 0.0) || !isfinite(h)) {
-        fx_py_repr(a, sizeof a, h);
+        fx_format_number(a, sizeof a, h);
         return fx_fail(inst, "%s: communicationStepSize = %s: must be finite and > 0", fn, a);
     }
     if (!isfinite(t) || fabs(t - inst->s.time) > 1e-9 * (fabs(t) > 1.0 ? fabs(t) : 1.0)) {
-        fx_py_repr(a, sizeof a, t);
-        fx_py_repr(b, sizeof b, inst->s.time);
+        fx_format_number(a, sizeof a, t);
+        fx_format_number(b, sizeof b, inst->s.time);
         return fx_fail(inst, "%s: currentCommunicationPoint = %s does not match the FMU's "
                        "time %s (the end of the last step)", fn, a, b);
     }

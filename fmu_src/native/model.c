@@ -2,7 +2,6 @@
    checks of FixedTimeSMC; see model.h. Each function names the Python it ports. */
 #include "model.h"
 
-#include <errno.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -13,54 +12,16 @@ const FxVariable fx_variables[FX_N_VARIABLES] = FX_VARIABLE_TABLE;
 
 static const char *const controller_names[FX_N_CONTROLLERS] = FX_CONTROLLER_NAMES;
 
-/* -- libm as CPython calls it ----------------------------------------------------------------
-   math.sin, math.cos and float ** float call the C library's sin, cos and pow. Calling them
-   through these read-only volatile pointers keeps a compiler from folding sin(2.0) at compile
-   time or turning pow(x, 2.0) into x*x, whatever the compiler flags: both can differ from
-   libm in the last bit, and bit-equality with the Python library needs the same calls. */
+/* -- libm ----------------------------------------------------------------------------------
+   The library's math.sin, math.cos and float ** float are the C library's sin, cos and pow.
+   Calling them through these read-only volatile pointers keeps a compiler from folding
+   sin(2.0) at compile time or turning pow(x, 2.0) into x*x, whatever the compiler flags:
+   both can differ from libm in the last bit, and bit-equality with the Python library needs
+   the same calls. Where pow overflows or has a pole (0 to a negative power) it returns +inf,
+   as fxsmc.functions.power does; the step checks S, u and d_hat and names the one that is
+   not finite. */
 static double (*volatile const libm_sin)(double) = sin;
 static double (*volatile const libm_pow)(double, double) = pow;
-
-/* The errors CPython raises from x ** y (first one wins, as the first raise in Python). */
-enum { PY_OK, PY_ZERO_DIVISION, PY_OVERFLOW, PY_DOMAIN };
-
-static const char *py_error_text(int pe)
-{
-    switch (pe) {
-    case PY_ZERO_DIVISION: return "0.0 cannot be raised to a negative power";
-    case PY_OVERFLOW: return "(34, 'Numerical result out of range')";
-    default: return "(33, 'Numerical argument out of domain')";
-    }
-}
-
-/* CPython's float_pow (Objects/floatobject.c) for the library's bases, which are all >= 0:
-   pow() with its special cases and errno handling; an error sets *pe (if not yet set). */
-static double py_pow(double x, double y, int *pe)
-{
-    double r;
-    int err;
-    if (y == 0.0)
-        return 1.0;
-    if (!isfinite(x) || !isfinite(y))
-        return libm_pow(x, y);          /* CPython's special values equal C99's pow here */
-    if (x == 0.0) {
-        if (y < 0.0 && *pe == PY_OK)
-            *pe = PY_ZERO_DIVISION;
-        return 0.0;
-    }
-    if (x == 1.0)
-        return 1.0;
-    errno = 0;
-    r = libm_pow(x, y);
-    err = errno;
-    if (err == 0 && isinf(r))           /* _Py_ADJUST_ERANGE1 */
-        err = ERANGE;
-    else if (err == ERANGE && r == 0.0)
-        err = 0;
-    if (err != 0 && *pe == PY_OK)
-        *pe = err == ERANGE ? PY_OVERFLOW : PY_DOMAIN;
-    return r;
-}
 
 /* -- messages --------------------------------------------------------------------------------- */
 static void append(char *msg, size_t size, const char *fmt, ...)
@@ -74,127 +35,97 @@ static void append(char *msg, size_t size, const char *fmt, ...)
     va_end(ap);
 }
 
-void fx_py_repr(char *buf, size_t size, double x)
+void fx_format_number(char *buf, size_t size, double x)
 {
-    /* repr(float): the shortest digits that read back as x, in fixed notation when the
-       decimal exponent is in [-4, 16), else d.ddde+XX (Python/pystrtod.c, mode 'r'). */
-    char e[40], digits[24], out[48];
-    int p, exp10, n = 0, decpt, i;
-    const char *c;
-    char *o = out;
-    if (isnan(x)) { snprintf(buf, size, "nan"); return; }
-    if (isinf(x)) { snprintf(buf, size, x > 0 ? "inf" : "-inf"); return; }
-    for (p = 1; p <= 17; p++) {
-        snprintf(e, sizeof e, "%.*e", p - 1, x);
-        if (strtod(e, NULL) == x)
-            break;
+    /* %.15g shows every decimal a user types (up to 15 digits) as typed; a computed value it
+       would round is shown with %.17g, which reads back as the same double. %g alone (6
+       digits) could show a rejected sigma = 0.9999999 as "1". Non-finite values are spelled
+       out: the Windows C runtime (msvcrt) prints them as "1.#INF" or "-1.#IND". */
+    if (isnan(x))
+        snprintf(buf, size, "nan");
+    else if (isinf(x))
+        snprintf(buf, size, x > 0 ? "inf" : "-inf");
+    else {
+        snprintf(buf, size, "%.15g", x);
+        if (strtod(buf, NULL) != x)
+            snprintf(buf, size, "%.17g", x);
     }
-    c = e;
-    if (*c == '-') { *o++ = '-'; c++; }
-    for (; *c && *c != 'e'; c++)
-        if (*c >= '0' && *c <= '9')
-            digits[n++] = *c;
-    exp10 = (int)strtol(c + 1, NULL, 10);
-    while (n > 1 && digits[n - 1] == '0')
-        n--;
-    decpt = exp10 + 1;
-    if (decpt <= -4 || decpt > 16) {
-        *o++ = digits[0];
-        if (n > 1) {
-            *o++ = '.';
-            for (i = 1; i < n; i++) *o++ = digits[i];
-        }
-        sprintf(o, "e%c%02d", exp10 < 0 ? '-' : '+', abs(exp10));
-    } else if (decpt <= 0) {
-        *o++ = '0'; *o++ = '.';
-        for (i = 0; i < -decpt; i++) *o++ = '0';
-        for (i = 0; i < n; i++) *o++ = digits[i];
-        *o = '\0';
-    } else {
-        for (i = 0; i < decpt; i++) *o++ = i < n ? digits[i] : '0';
-        *o++ = '.';
-        if (n <= decpt) *o++ = '0';
-        for (i = decpt; i < n; i++) *o++ = digits[i];
-        *o = '\0';
-    }
-    snprintf(buf, size, "%s", out);
 }
 
-/* repr(str) for the controller's name: quotes and escapes as Python writes them. */
-static void py_repr_string(char *buf, size_t size, const char *s)
+/* The host's string as a message shows it: in single quotes, a byte that is not printable
+   ASCII (or is a quote or backslash) as \xHH, at most FX_STRING_SIZE bytes of it. */
+static void format_string(char *buf, size_t size, const char *s)
 {
-    char quote = (strchr(s, '\'') && !strchr(s, '"')) ? '"' : '\'';
-    size_t n = 0;
-    const unsigned char *c;
+    size_t n = 0, i;
     if (size < 8) { if (size) buf[0] = '\0'; return; }
-    buf[n++] = quote;
-    for (c = (const unsigned char *)s; *c && n + 6 < size; c++) {
-        if (*c == '\\' || *c == (unsigned char)quote) { buf[n++] = '\\'; buf[n++] = (char)*c; }
-        else if (*c == '\n') { buf[n++] = '\\'; buf[n++] = 'n'; }
-        else if (*c == '\r') { buf[n++] = '\\'; buf[n++] = 'r'; }
-        else if (*c == '\t') { buf[n++] = '\\'; buf[n++] = 't'; }
-        else if (*c < 0x20 || *c == 0x7f) n += (size_t)sprintf(buf + n, "\\x%02x", *c);
-        else buf[n++] = (char)*c;
+    buf[n++] = '\'';
+    for (i = 0; s[i] != '\0' && i < FX_STRING_SIZE && n + 6 < size; i++) {
+        unsigned char c = (unsigned char)s[i];
+        if (c < 0x20 || c >= 0x7f || c == '\'' || c == '\\')
+            n += (size_t)snprintf(buf + n, size - n, "\\x%02x", c);
+        else
+            buf[n++] = (char)c;
     }
-    buf[n++] = quote;
+    if (s[i] != '\0' && n + 4 < size) { memcpy(buf + n, "...", 3); n += 3; }
+    buf[n++] = '\'';
     buf[n] = '\0';
 }
 
 /* -- fxsmc.functions: Xi (3.1), Phi (3.15), sig ----------------------------------------------- */
 /* Denominator shared by k1 and k2 in (3.2). */
-static double gains_D(int *pe)
+static double gains_D(void)
 {
-    return 2.0 * libm_sin(2.0) - py_pow(libm_sin(1.0), 2.0, pe);
+    return 2.0 * libm_sin(2.0) - libm_pow(libm_sin(1.0), 2.0);
 }
 
 /* xi_gains: (3.2), k1 and k2 that make Xi and Xi' continuous at |y| = 1. */
-static int xi_gains(double k3, double *k1, double *k2, int *pe, char *msg, size_t size)
+static int xi_gains(double k3, double *k1, double *k2, char *msg, size_t size)
 {
     double D;
     char num[32];
     if (!(k3 > 0.0) || isinf(k3)) {
-        fx_py_repr(num, sizeof num, k3);
+        fx_format_number(num, sizeof num, k3);
         append(msg, size, "invalid parameter: k3 = %s: must be a finite number > 0", num);
         return -1;
     }
-    D = gains_D(pe);
+    D = gains_D();
     *k1 = 1.4 * k3 / D;
-    *k2 = (libm_sin(2.0) - 1.2 * py_pow(libm_sin(1.0), 2.0, pe)) / D * k3;
+    *k2 = (libm_sin(2.0) - 1.2 * libm_pow(libm_sin(1.0), 2.0)) / D * k3;
     return 0;
 }
 
 /* phi_gains: (3.16), k4 and k5 that make Phi and Phi' continuous at |y| = sigma (both < 0). */
-static int phi_gains(double sigma, double k1, double *k4, double *k5, int *pe, char *msg,
+static int phi_gains(double sigma, double k1, double *k4, double *k5, char *msg,
                      size_t size)
 {
     double s2, c;
     char num[32];
     if (!(0.0 < sigma && sigma < 1.0)) {
-        fx_py_repr(num, sizeof num, sigma);
+        fx_format_number(num, sizeof num, sigma);
         append(msg, size, "invalid parameter: sigma = %s: must be in (0, 1)", num);
         return -1;
     }
-    s2 = py_pow(libm_sin(sigma), 2.0, pe);
+    s2 = libm_pow(libm_sin(sigma), 2.0);
     c = s2 - sigma * libm_sin(2.0 * sigma);
     *k4 = sigma * (s2 / c + 1.0);
-    *k5 = k1 * c / py_pow(sigma, 2.0, pe);
+    *k5 = k1 * c / libm_pow(sigma, 2.0);
     return 0;
 }
 
-static int make_xi(FxXi *xi, double k3, int *pe, char *msg, size_t size)
+static int make_xi(FxXi *xi, double k3, char *msg, size_t size)
 {
     xi->k3 = k3;
-    return xi_gains(k3, &xi->k1, &xi->k2, pe, msg, size);
+    return xi_gains(k3, &xi->k1, &xi->k2, msg, size);
 }
 
-static int make_phi(FxPhi *phi, double sigma, double k3, int *pe, char *msg, size_t size)
+static int make_phi(FxPhi *phi, double sigma, double k3, char *msg, size_t size)
 {
     phi->sigma = sigma;
     phi->k3 = k3;
-    if (xi_gains(k3, &phi->k1, &phi->k2, pe, msg, size)
-        || phi_gains(sigma, phi->k1, &phi->k4, &phi->k5, pe, msg, size))
+    if (xi_gains(k3, &phi->k1, &phi->k2, msg, size)
+        || phi_gains(sigma, phi->k1, &phi->k4, &phi->k5, msg, size))
         return -1;
-    phi->sigma2 = py_pow(sigma, 2.0, pe);
+    phi->sigma2 = libm_pow(sigma, 2.0);
     phi->two_over_s = 2.0 / sigma;
     phi->slope_a = -2.0 * phi->k2 / phi->sigma2;
     phi->slope_0 = phi->k2 * (2.0 / sigma + 1.0);
@@ -204,120 +135,120 @@ static int make_phi(FxPhi *phi, double sigma, double k3, int *pe, char *msg, siz
 }
 
 /* Xi.value: k1 sin^2|y| + k2(|y| + 1) below |y| = 1, k3 |y|^(6/5) above. */
-static double xi_value(const FxXi *x, double y, int *pe)
+static double xi_value(const FxXi *x, double y)
 {
     double a = fabs(y);
     if (a < 1.0)
-        return x->k1 * py_pow(libm_sin(a), 2.0, pe) + x->k2 * (a + 1.0);
-    return x->k3 * py_pow(a, 1.2, pe);
+        return x->k1 * libm_pow(libm_sin(a), 2.0) + x->k2 * (a + 1.0);
+    return x->k3 * libm_pow(a, 1.2);
 }
 
 /* Xi.slope: dXi/d|y| (the bracket of (3.13)). */
-static double xi_slope(const FxXi *x, double y, int *pe)
+static double xi_slope(const FxXi *x, double y)
 {
     double a = fabs(y);
     if (a < 1.0)
         return x->k1 * libm_sin(2.0 * a) + x->k2;
-    return 1.2 * x->k3 * py_pow(a, 0.2, pe);
+    return 1.2 * x->k3 * libm_pow(a, 0.2);
 }
 
 /* Phi.value: Xi with the jump at 0 replaced by a quadratic below |y| = sigma:
    k2 a (-a/s^2 + 2/s + 1) + k5 a (k4 - a). */
-static double phi_value(const FxPhi *p, double y, int *pe)
+static double phi_value(const FxPhi *p, double y)
 {
     double a = fabs(y);
     if (a < p->sigma)
         return p->k2 * a * (-a / p->sigma2 + p->two_over_s + 1.0) + p->k5 * a * (p->k4 - a);
     if (a < 1.0)
-        return p->k1 * py_pow(libm_sin(a), 2.0, pe) + p->k2 * (a + 1.0);
-    return p->k3 * py_pow(a, 1.2, pe);
+        return p->k1 * libm_pow(libm_sin(a), 2.0) + p->k2 * (a + 1.0);
+    return p->k3 * libm_pow(a, 1.2);
 }
 
 /* Phi.slope: dPhi/d|y| (the bracket of (3.26), without its factor e2):
    -2 k2/s^2 a + k2 (2/s + 1) + k4 k5 - 2 k5 a. */
-static double phi_slope(const FxPhi *p, double y, int *pe)
+static double phi_slope(const FxPhi *p, double y)
 {
     double a = fabs(y);
     if (a < p->sigma)
         return p->slope_a * a + p->slope_0 + p->k4k5 - p->two_k5 * a;
     if (a < 1.0)
         return p->k1 * libm_sin(2.0 * a) + p->k2;
-    return 1.2 * p->k3 * py_pow(a, 0.2, pe);
+    return 1.2 * p->k3 * libm_pow(a, 0.2);
 }
 
 /* _odd: sign(y) f(y), with sign(0) = 0. */
-static double xi_odd(const FxXi *x, double y, int *pe)
+static double xi_odd(const FxXi *x, double y)
 {
-    if (y > 0.0) return xi_value(x, y, pe);
-    if (y < 0.0) return -xi_value(x, y, pe);
+    if (y > 0.0) return xi_value(x, y);
+    if (y < 0.0) return -xi_value(x, y);
     return 0.0;
 }
 
-static double phi_odd(const FxPhi *p, double y, int *pe)
+static double phi_odd(const FxPhi *p, double y)
 {
-    if (y > 0.0) return phi_value(p, y, pe);
-    if (y < 0.0) return -phi_value(p, y, pe);
+    if (y > 0.0) return phi_value(p, y);
+    if (y < 0.0) return -phi_value(p, y);
     return 0.0;
 }
 
 /* sig: sig(y)^p = |y|^p sign(y). */
-static double sig(double y, double p, int *pe)
+static double sig(double y, double p)
 {
-    return y != 0.0 ? copysign(py_pow(fabs(y), p, pe), y) : 0.0;
+    return y != 0.0 ? copysign(libm_pow(fabs(y), p), y) : 0.0;
 }
 
 /* -- fxsmc.controllers ------------------------------------------------------------------------ */
 /* SmoothedPower: sig(e)^p with, below |e| = xi, its C1 quadratic ka e + kb sig(e)^2. */
-static void make_smoothed_power(FxSmoothedPower *sp, double p, double xi, int *pe)
+static void make_smoothed_power(FxSmoothedPower *sp, double p, double xi)
 {
     sp->p = p;
     sp->xi = xi;
-    sp->ka = (2.0 - p) * py_pow(xi, p - 1.0, pe);
-    sp->kb = (p - 1.0) * py_pow(xi, p - 2.0, pe);
+    sp->ka = (2.0 - p) * libm_pow(xi, p - 1.0);
+    sp->kb = (p - 1.0) * libm_pow(xi, p - 2.0);
 }
 
-static double sp_value(const FxSmoothedPower *sp, double e, int *pe)
+static double sp_value(const FxSmoothedPower *sp, double e)
 {
     double square;
     if (fabs(e) < sp->xi) {
-        square = sig(e, 2.0, pe);
+        square = sig(e, 2.0);
         return sp->ka * e + sp->kb * square;
     }
-    return sig(e, sp->p, pe);
+    return sig(e, sp->p);
 }
 
-static double sp_slope(const FxSmoothedPower *sp, double e, int *pe)
+static double sp_slope(const FxSmoothedPower *sp, double e)
 {
     double a = fabs(e);
     if (a < sp->xi)
         return sp->ka + 2.0 * sp->kb * a;
-    return sp->p * py_pow(a, sp->p - 1.0, pe);
+    return sp->p * libm_pow(a, sp->p - 1.0);
 }
 
 /* Proposed: (3.24) S = e2 + λ1 sign(e1)Φ(e1);
    (3.25) u = -(1/b)[f + d̂ - q̈r + λ1 Φ'(|e1|) e2 + (γ + λ2) sign(S)Φ(S)],
    with the derivative term corrected (paper-notes item 1); as_printed keeps sign(e1)·(3.26). */
 static double law_proposed(const FxProposed *P, double e1, double e2, double qdd_ref,
-                           double f, double b, double d_hat, double *S_out, int *pe)
+                           double f, double b, double d_hat, double *S_out)
 {
     double S, surface_rate, reach;
-    S = e2 + P->lambda1 * phi_odd(&P->phi, e1, pe);                     /* (3.24) */
-    surface_rate = P->lambda1 * phi_slope(&P->phi, e1, pe) * e2;         /* d/dt λ1 sign(e1)Φ(e1) */
+    S = e2 + P->lambda1 * phi_odd(&P->phi, e1);                     /* (3.24) */
+    surface_rate = P->lambda1 * phi_slope(&P->phi, e1) * e2;         /* d/dt λ1 sign(e1)Φ(e1) */
     if (P->as_printed && e1 < 0.0)
         surface_rate = -surface_rate;                                    /* sign(e1)·(3.26) */
-    reach = phi_odd(&P->phi, S, pe);
+    reach = phi_odd(&P->phi, S);
     *S_out = S;
     return -(f + d_hat - qdd_ref + surface_rate + P->gain_S * reach) / b;   /* (3.25) */
 }
 
 /* Discontinuous: (3.12) with S1 = e2 + λ1 sign(e1)Ξ(e1) and the term λ1 Ξ'(|e1|) e2. */
 static double law_discontinuous(const FxDiscontinuous *D, double e1, double e2, double qdd_ref,
-                                double f, double b, double d_hat, double *S_out, int *pe)
+                                double f, double b, double d_hat, double *S_out)
 {
     double S, slope, reach;
-    S = e2 + D->lambda1 * xi_odd(&D->xi, e1, pe);
-    slope = xi_slope(&D->xi, e1, pe);
-    reach = xi_odd(&D->xi, S, pe);
+    S = e2 + D->lambda1 * xi_odd(&D->xi, e1);
+    slope = xi_slope(&D->xi, e1);
+    reach = xi_odd(&D->xi, S);
     *S_out = S;
     return -(f + d_hat - qdd_ref + D->lambda1 * slope * e2 + D->gain_S * reach) / b;  /* (3.12) */
 }
@@ -325,32 +256,32 @@ static double law_discontinuous(const FxDiscontinuous *D, double e1, double e2, 
 /* Li: s = e2 + k1 sig(e1)^α1 + k2 sig(e1)^α2 (sig^α1 smoothed below ξ),
    u = (1/b)[-f - d̂ + q̈r - e2(k1 α1|e1|^(α1-1) + k2 α2|e1|^(α2-1)) - k3 sig(s)^r1 - k4 sig(s)^r2]. */
 static double law_li(const FxLi *L, double e1, double e2, double qdd_ref, double f, double b,
-                     double d_hat, double *S_out, int *pe)
+                     double d_hat, double *S_out)
 {
     double low, high, s, low_rate, high_rate, rate, reach1, reach2;
-    low = sp_value(&L->low, e1, pe);
-    high = sig(e1, L->alpha2, pe);
+    low = sp_value(&L->low, e1);
+    high = sig(e1, L->alpha2);
     s = e2 + L->k1 * low + L->k2 * high;
-    low_rate = sp_slope(&L->low, e1, pe);
-    high_rate = py_pow(fabs(e1), L->alpha2 - 1.0, pe);
+    low_rate = sp_slope(&L->low, e1);
+    high_rate = libm_pow(fabs(e1), L->alpha2 - 1.0);
     rate = e2 * (L->k1 * low_rate + L->k2 * L->alpha2 * high_rate);
-    reach1 = sig(s, L->r1, pe);
-    reach2 = sig(s, L->r2, pe);
+    reach1 = sig(s, L->r1);
+    reach2 = sig(s, L->r2);
     *S_out = s;
     return (-f - d_hat + qdd_ref - rate - L->k3 * reach1 - L->k4 * reach2) / b;
 }
 
 static double law_eval(const FxLaw *law, double e1, double e2, double qdd_ref, double f,
-                       double b, double d_hat, double *S, int *pe)
+                       double b, double d_hat, double *S)
 {
     switch (law->kind) {
     case FX_LAW_PROPOSED_DISCONTINUOUS:
-        return law_discontinuous(&law->discontinuous, e1, e2, qdd_ref, f, b, d_hat, S, pe);
+        return law_discontinuous(&law->discontinuous, e1, e2, qdd_ref, f, b, d_hat, S);
     case FX_LAW_LI:
     case FX_LAW_LIU:
-        return law_li(&law->li, e1, e2, qdd_ref, f, b, d_hat, S, pe);
+        return law_li(&law->li, e1, e2, qdd_ref, f, b, d_hat, S);
     default:
-        return law_proposed(&law->proposed, e1, e2, qdd_ref, f, b, d_hat, S, pe);
+        return law_proposed(&law->proposed, e1, e2, qdd_ref, f, b, d_hat, S);
     }
 }
 
@@ -363,18 +294,21 @@ static int controller_index(const char *name)
     return -1;
 }
 
-/* The C1 replacement's ka, kb overflow for tiny xi (Python raises OverflowError there). */
-static int smoothed_power_failed(int pe, const char *p_name, double p, const char *xi_name,
-                                 double xi, char *msg, size_t size)
+/* SmoothedPower's ka, kb: for a tiny xi (or a huge p) they are not finite doubles, and the
+   law cannot be made (fxsmc.controllers.make_law says the same). */
+static int smoothed_power_failed(const FxSmoothedPower *sp, const char *p_name,
+                                 const char *xi_name, char *msg, size_t size)
 {
-    char a[32], b[32];
-    if (pe == PY_OK)
+    char p[32], xi[32], ka[32], kb[32];
+    if (isfinite(sp->ka) && isfinite(sp->kb))
         return 0;
-    fx_py_repr(a, sizeof a, p);
-    fx_py_repr(b, sizeof b, xi);
-    append(msg, size, "invalid parameter: %s = %s, %s = %s: the constants ka, kb of the C1 "
-           "replacement below %s cannot be computed (%s)", p_name, a, xi_name, b, xi_name,
-           py_error_text(pe));
+    fx_format_number(p, sizeof p, sp->p);
+    fx_format_number(xi, sizeof xi, sp->xi);
+    fx_format_number(ka, sizeof ka, sp->ka);
+    fx_format_number(kb, sizeof kb, sp->kb);
+    append(msg, size, "invalid parameter: %s = %s, %s = %s: the constants ka = %s, kb = %s of "
+           "the C1 replacement below |e1| = %s are not finite", p_name, p, xi_name, xi, ka, kb,
+           xi_name);
     return -1;
 }
 
@@ -383,7 +317,6 @@ static int make_law(FxModel *m, char *msg, size_t size)
 {
     const double *v = m->v;
     FxLaw *law = &m->law;
-    int pe = PY_OK;
     law->kind = controller_index(m->controller);
     switch (law->kind) {
     case FX_LAW_PROPOSED:
@@ -391,41 +324,39 @@ static int make_law(FxModel *m, char *msg, size_t size)
         law->proposed.lambda1 = v[VR_lambda1];
         law->proposed.gain_S = v[VR_gamma] + v[VR_lambda2];   /* γ and λ2 act on one term */
         law->proposed.as_printed = law->kind == FX_LAW_PROPOSED_AS_PRINTED;
-        return make_phi(&law->proposed.phi, v[VR_sigma], v[VR_k3], &pe, msg, size);
+        return make_phi(&law->proposed.phi, v[VR_sigma], v[VR_k3], msg, size);
     case FX_LAW_PROPOSED_DISCONTINUOUS:
         law->discontinuous.lambda1 = v[VR_lambda1];
         law->discontinuous.gain_S = v[VR_gamma] + v[VR_lambda2];
-        return make_xi(&law->discontinuous.xi, v[VR_k3], &pe, msg, size);
+        return make_xi(&law->discontinuous.xi, v[VR_k3], msg, size);
     case FX_LAW_LI:
         law->li.k1 = v[VR_li_k1];
         law->li.k2 = v[VR_li_k2];
         law->li.k3 = v[VR_li_k3];
         law->li.k4 = v[VR_li_k4];
-        make_smoothed_power(&law->li.low, v[VR_li_alpha1], v[VR_li_xi], &pe);
+        make_smoothed_power(&law->li.low, v[VR_li_alpha1], v[VR_li_xi]);
         law->li.alpha2 = v[VR_li_alpha2];
         law->li.r1 = v[VR_li_r1];
         law->li.r2 = v[VR_li_r2];
-        return smoothed_power_failed(pe, "li_alpha1", v[VR_li_alpha1], "li_xi", v[VR_li_xi],
-                                     msg, size);
+        return smoothed_power_failed(&law->li.low, "li_alpha1", "li_xi", msg, size);
     case FX_LAW_LIU:
         law->li.k1 = v[VR_liu_k1];
         law->li.k2 = v[VR_liu_k2];
         law->li.k3 = v[VR_liu_c1];
         law->li.k4 = v[VR_liu_c2];
-        make_smoothed_power(&law->li.low, v[VR_liu_alpha], v[VR_liu_xi], &pe);
+        make_smoothed_power(&law->li.low, v[VR_liu_alpha], v[VR_liu_xi]);
         law->li.alpha2 = v[VR_liu_beta];
         law->li.r1 = v[VR_liu_r1];
         law->li.r2 = v[VR_liu_r2];
-        return smoothed_power_failed(pe, "liu_alpha", v[VR_liu_alpha], "liu_xi", v[VR_liu_xi],
-                                     msg, size);
+        return smoothed_power_failed(&law->li.low, "liu_alpha", "liu_xi", msg, size);
     default:                                                  /* checked before */
         append(msg, size, "invalid parameter: unknown controller");
         return -1;
     }
 }
 
-/* saturate: |u| <= u_max, as Python's max(-u_max, min(u_max, u)) evaluates it (a NaN u
-   gives u_max, like there); u_max = 0 means no limit. */
+/* saturate: |u| <= u_max in the order of controllers.saturate, max(-u_max, min(u_max, u))
+   (u is finite here); u_max = 0 means no limit. */
 static double saturate(double u, double u_max)
 {
     double low;
@@ -440,19 +371,18 @@ static double saturate(double u, double u_max)
 static int make_observer(FxObserver *o, double alpha, double beta, double sigma, double k3,
                          double b, char *msg, size_t size)
 {
-    int pe = PY_OK;
     memset(o, 0, sizeof *o);            /* reset(): t None, E = E_hat = E_dot = f = d_hat = 0 */
     o->alpha = alpha;
     o->beta = beta;
     o->b = b;
-    return make_phi(&o->phi, sigma, k3, &pe, msg, size);
+    return make_phi(&o->phi, sigma, k3, msg, size);
 }
 
 /* Observer.update: advance to the sample at time t; u_applied is the u the plant
    integrated since the last sample. Explicit Euler for xi (3.19), the backward difference
    for E' ((3.21) printed forward, paper-notes 2), E_hat by (3.22). Returns 0 or -1. */
 static int observer_update(FxObserver *o, double t, double x2, double f, double u_applied,
-                           int *pe, char *msg, size_t size)
+                           char *msg, size_t size)
 {
     double E, h, E_tilde, xi, E_hat_gain;
     char a[32], b[32];
@@ -463,9 +393,10 @@ static int observer_update(FxObserver *o, double t, double x2, double f, double 
     } else {
         h = t - o->t;
         if (!(h > 0.0)) {
-            fx_py_repr(a, sizeof a, o->t);
-            fx_py_repr(b, sizeof b, t);
-            append(msg, size, "observer: time must increase (from %s to %s)", a, b);
+            fx_format_number(a, sizeof a, t);
+            fx_format_number(b, sizeof b, o->t);
+            append(msg, size, "t = %s: the observer's time must increase (its last sample was "
+                   "at t = %s)", a, b);
             return -1;
         }
         E_tilde = o->E - o->E_hat;
@@ -473,11 +404,7 @@ static int observer_update(FxObserver *o, double t, double x2, double f, double 
         o->xi = xi;
         E = x2 - o->xi;
         o->E_dot = (E - o->E) / h;                                        /* (3.21), backward */
-        E_hat_gain = (E - o->E) + h * o->beta * phi_odd(&o->phi, E_tilde, pe);   /* (3.22) */
-        if (*pe != PY_OK) {
-            append(msg, size, "%s", py_error_text(*pe));
-            return -1;
-        }
+        E_hat_gain = (E - o->E) + h * o->beta * phi_odd(&o->phi, E_tilde);   /* (3.22) */
         o->E_hat = o->E_hat + E_hat_gain;
     }
     o->started = 1;
@@ -505,15 +432,15 @@ static int check_parameters(const FxModel *m, char *msg, size_t size)
 {
     unsigned vr;
     int bad = 0;
-    char value[2 * FX_STRING_SIZE + 8];
+    char value[4 * FX_STRING_SIZE + 8];
     for (vr = 0; vr < FX_N_VARIABLES; vr++) {
         const FxVariable *var = &fx_variables[vr];
         if (var->causality != FX_PARAMETER)
             continue;
         if (var->type == FX_REAL && !range_contains(&var->range, m->v[vr]))
-            fx_py_repr(value, sizeof value, m->v[vr]);
+            fx_format_number(value, sizeof value, m->v[vr]);
         else if (var->type == FX_STRING && controller_index(m->controller) < 0)
-            py_repr_string(value, sizeof value, m->controller);
+            format_string(value, sizeof value, m->controller);
         else
             continue;                   /* valid; Booleans always are */
         append(msg, size, "%s%s = %s: must be %s", bad ? "; " : "invalid parameter: ",
@@ -557,11 +484,11 @@ void fx_model_set_boolean(FxModel *m, unsigned vr, int value)
 
 int fx_model_set_string(FxModel *m, unsigned vr, const char *value, char *msg, size_t size)
 {
-    char shown[2 * FX_STRING_SIZE + 8];
+    char shown[4 * FX_STRING_SIZE + 8];
     if (vr != VR_controller)
         return 0;
     if (strlen(value) >= FX_STRING_SIZE) {   /* longer than any name: invalid right away */
-        py_repr_string(shown, sizeof shown, value);
+        format_string(shown, sizeof shown, value);
         append(msg, size, "invalid parameter: controller = %s: must be %s", shown,
                fx_variables[VR_controller].valid);
         return -1;
@@ -598,19 +525,19 @@ int fx_model_step(FxModel *m, double t, char *msg, size_t size)
 {
     double *v = m->v;
     double u_applied, d_hat, e1, e2, u, S = 0.0;
-    int pe = PY_OK;
     unsigned i;
-    char num[32];
+    char a[32], b[32], c[32], tt[32];
     if (m->retune_pending) {
         if (check_parameters(m, msg, size) || retune(m, msg, size))
             return -1;
         m->retune_pending = 0;
     }
+    fx_format_number(tt, sizeof tt, t);
     for (i = 0; i < sizeof inputs / sizeof inputs[0]; i++) {     /* check_inputs */
         if (!isfinite(v[inputs[i]])) {
-            fx_py_repr(num, sizeof num, v[inputs[i]]);
-            append(msg, size, "input %s = %s at t = %g: must be finite",
-                   fx_variables[inputs[i]].name, num, t);
+            fx_format_number(a, sizeof a, v[inputs[i]]);
+            append(msg, size, "input %s = %s at t = %s: must be finite",
+                   fx_variables[inputs[i]].name, a, tt);
             return -1;
         }
     }
@@ -619,23 +546,37 @@ int fx_model_step(FxModel *m, double t, char *msg, size_t size)
     u_applied = m->u_applied_connected ? v[VR_u_applied] : m->u_last;
     d_hat = 0.0;
     if (m->has_observer) {
-        if (observer_update(&m->obs, t, v[VR_qd], v[VR_f], u_applied, &pe, msg, size))
+        if (observer_update(&m->obs, t, v[VR_qd], v[VR_f], u_applied, msg, size))
             return -1;
         d_hat = m->obs.d_hat;
+        if (!isfinite(d_hat)) {
+            fx_format_number(a, sizeof a, d_hat);
+            fx_format_number(b, sizeof b, m->obs.E);
+            fx_format_number(c, sizeof c, m->obs.E_hat);
+            append(msg, size, "d_hat = %s at t = %s: the disturbance observer overflowed "
+                   "(E = %s, E_hat = %s)", a, tt, b, c);
+            return -1;
+        }
     }
     e1 = v[VR_q] - v[VR_q_ref];
     e2 = v[VR_qd] - v[VR_qd_ref];
-    u = law_eval(&m->law, e1, e2, v[VR_qdd_ref], v[VR_f], m->b, d_hat, &S, &pe);
-    if (pe != PY_OK) {
-        append(msg, size, "%s", py_error_text(pe));
+    u = law_eval(&m->law, e1, e2, v[VR_qdd_ref], v[VR_f], m->b, d_hat, &S);
+    if (!isfinite(S)) {
+        fx_format_number(a, sizeof a, S);
+        fx_format_number(b, sizeof b, e1);
+        fx_format_number(c, sizeof c, e2);
+        append(msg, size, "S = %s at t = %s: the sliding variable overflowed (e1 = %s, "
+               "e2 = %s)", a, tt, b, c);
+        return -1;
+    }
+    /* Before the limit: a law that overflows is broken whatever u_max hides. */
+    if (!isfinite(u)) {
+        fx_format_number(a, sizeof a, u);
+        fx_format_number(b, sizeof b, S);
+        append(msg, size, "u = %s at t = %s: the control law overflowed (S = %s)", a, tt, b);
         return -1;
     }
     u = saturate(u, m->u_max);
-    if (!isfinite(u)) {
-        fx_py_repr(num, sizeof num, u);
-        append(msg, size, "u = %s at t = %g: the control law overflowed", num, t);
-        return -1;
-    }
     m->u_last = u;
     v[VR_u] = u;
     v[VR_S] = S;

@@ -131,7 +131,7 @@ void fx_model_set_boolean(FxModel *m, unsigned vr, int value);
 int fx_model_set_string(FxModel *m, unsigned vr, const char *value, char *msg, size_t size);
 
 /* exitInitializationMode: check every parameter, make the law and the observer.
-   0, or -1 with the message the Python face gives ("invalid parameter: ..."). */
+   0, or -1 with a message naming each bad parameter ("invalid parameter: ..."). */
 int fx_model_initialize(FxModel *m, char *msg, size_t size);
 
 /* doStep at communication point t: retune if a tunable changed, check the inputs,
@@ -141,7 +141,8 @@ int fx_model_step(FxModel *m, double t, char *msg, size_t size);
 /* Whether a (deserialized) FxModel is one this code can run without undefined behaviour. */
 int fx_model_valid(const FxModel *m);
 
-/* x as Python's repr(float) writes it: "1.5", "0.0", "1e-05", "inf", "nan". */
-void fx_py_repr(char *buf, size_t size, double x);
+/* x for a message: "1.5", "0", "1e-05", "0.30000000000000004", "inf", "nan" (%.15g, or
+   %.17g where that would not read back as x; see model.c). */
+void fx_format_number(char *buf, size_t size, double x);
 
 #endif
