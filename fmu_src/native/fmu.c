@@ -9,10 +9,42 @@
 
 #define FX_SNAPSHOT_MAGIC 0x46585353u       /* "FXSS" */
 
-typedef struct {
+/* An FMU state: a copy of the instance's FxState, in the list of the instance that
+   allocated it (owner), so that freeing the instance frees the states the host still holds. */
+typedef struct FxSnapshot {
     unsigned magic;
+    FxInstance *owner;
+    struct FxSnapshot *prev, *next;
     FxState state;
 } FxSnapshot;
+
+static FxSnapshot *new_snapshot(FxInstance *inst)
+{
+    FxSnapshot *snap = inst->alloc(1, sizeof *snap);
+    if (snap == NULL)
+        return NULL;
+    memset(snap, 0, sizeof *snap);
+    snap->magic = FX_SNAPSHOT_MAGIC;
+    snap->owner = inst;
+    snap->next = inst->snapshots;
+    if (snap->next != NULL)
+        snap->next->prev = snap;
+    inst->snapshots = snap;
+    return snap;
+}
+
+static void release_snapshot(FxSnapshot *snap)
+{
+    FxInstance *owner = snap->owner;
+    if (snap->prev != NULL)
+        snap->prev->next = snap->next;
+    else
+        owner->snapshots = snap->next;
+    if (snap->next != NULL)
+        snap->next->prev = snap->prev;
+    snap->magic = 0;
+    owner->release(snap);
+}
 
 static const char *mode_name(int mode)
 {
@@ -110,6 +142,8 @@ FxInstance *fx_instantiate(int fmi_version, const char *fn, const char *name,
 void fx_free_instance(FxInstance *inst)
 {
     void (*release)(void *) = inst->release;
+    while (inst->snapshots != NULL)
+        release_snapshot(inst->snapshots);
     inst->magic = 0;
     release(inst->name);
     release(inst);
@@ -340,11 +374,8 @@ FxStatus fx_get_state(FxInstance *inst, const char *fn, void **state)
     if (state == NULL)
         return fx_fail(inst, "%s: FMUState is NULL", fn);
     if (*state == NULL) {
-        snap = inst->alloc(1, sizeof *snap);
-        if (snap == NULL)
+        if ((snap = new_snapshot(inst)) == NULL)
             return fx_fail(inst, "%s: out of memory", fn);
-        memset(snap, 0, sizeof *snap);
-        snap->magic = FX_SNAPSHOT_MAGIC;
     } else if ((snap = snapshot(inst, fn, *state)) == NULL) {
         return FX_ERROR;
     }
@@ -371,8 +402,7 @@ FxStatus fx_free_state(FxInstance *inst, const char *fn, void **state)
         return FX_OK;                   /* "the call is ignored" */
     if ((snap = snapshot(inst, fn, *state)) == NULL)
         return FX_ERROR;
-    snap->magic = 0;
-    inst->release(snap);
+    release_snapshot(snap);             /* with its owner's allocator */
     *state = NULL;
     return FX_OK;
 }
@@ -455,11 +485,8 @@ FxStatus fx_deserialize(FxInstance *inst, const char *fn, const unsigned char *b
     if (why != NULL)
         return fx_fail(inst, "%s: %s", fn, why);
     if (*state == NULL) {
-        snap = inst->alloc(1, sizeof *snap);
-        if (snap == NULL)
+        if ((snap = new_snapshot(inst)) == NULL)
             return fx_fail(inst, "%s: out of memory", fn);
-        memset(snap, 0, sizeof *snap);
-        snap->magic = FX_SNAPSHOT_MAGIC;
     } else if ((snap = snapshot(inst, fn, *state)) == NULL) {
         return FX_ERROR;
     }

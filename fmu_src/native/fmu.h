@@ -46,6 +46,9 @@ typedef struct FxInstance {
     void *(*alloc)(size_t, size_t);
     void (*release)(void *);
     int log_calls;              /* category logCalls enabled */
+    /* The FMU states it allocated and the host has not freed: fmi?FreeInstance "frees all
+       the memory allocated by the functions of the FMU interface", these too. */
+    struct FxSnapshot *snapshots;
     FxState s;
     char message[FX_MESSAGE_SIZE];
 } FxInstance;
