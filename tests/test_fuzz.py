@@ -1,0 +1,132 @@
+"""The FMI 2.0 and 3.0 API of the native controller FMU under abuse: tests/fuzz/fuzz.c,
+compiled with the FMU's sources/ under AddressSanitizer (leak check included) and
+UndefinedBehaviorSanitizer with -fno-sanitize-recover, makes seeded random calls and checks
+the FMU's statuses, state machine and outputs after each (what it fuzzes and what it does
+not: the comment at its top). Any crash, sanitizer report, leak or broken invariant makes
+it exit non-zero with the call number; the seed and the count reproduce it:
+
+    python tests/test_fuzz.py build/fuzz/fuzz && build/fuzz/fuzz SEED CALLS [-v|-vv]
+"""
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import zipfile
+from pathlib import Path
+
+import pytest
+from fxsmc import native
+
+HERE = Path(__file__).parent
+
+SANITIZE = ["-fsanitize=address,undefined", "-fno-sanitize-recover=all",
+            "-fno-omit-frame-pointer"]
+
+
+def compiler():
+    return next((cc for cc in ("gcc", "clang") if shutil.which(cc)), None)
+
+
+def fmu_sources():
+    """{file name: text} of the C sources and generated header both native FMUs ship in
+    their sources/ folders (fmi2.c from one, fmi3.c from the other, the rest in both)."""
+    files = {}
+    with tempfile.TemporaryDirectory(prefix="fxsmc-fuzz-") as tmp:
+        for path in native.build_native(tmp, log=lambda s: None).values():
+            with zipfile.ZipFile(path) as z:
+                for name in z.namelist():
+                    if name.startswith("sources/") and name.endswith((".c", ".h")):
+                        files[Path(name).name] = z.read(name).decode()
+    return files
+
+
+def build_fuzzer(out, sources, mutate=None):
+    """fuzz.c with the FMU's sources, all compiled under the sanitizers into the executable
+    `out`; mutate(name, text) -> text may plant a bug in a source first."""
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="fxsmc-fuzz-") as tmp:
+        tmp = Path(tmp)
+        for name, text in sources.items():
+            (tmp / name).write_text(mutate(name, text) if mutate else text)
+        cmd = [compiler(), "-std=c99", "-g", "-O1", "-Wall", "-Wextra", "-Werror", *SANITIZE,
+               f"-I{tmp}", f"-I{native._fmi_headers()}", str(HERE / "fuzz" / "fuzz.c"),
+               *(str(tmp / n) for n in ("model.c", "fmu.c", "fmi2.c", "fmi3.c")),
+               "-o", str(out), "-lm"]
+        subprocess.run(cmd, check=True, capture_output=True, text=True)
+    return out
+
+
+@pytest.fixture(scope="module")
+def sources():
+    if compiler() is None:
+        pytest.skip("no C compiler (gcc or clang) installed")
+    return fmu_sources()
+
+
+@pytest.fixture(scope="module")
+def fuzzer(sources, tmp_path_factory):
+    return build_fuzzer(tmp_path_factory.mktemp("fuzz") / "fuzz", sources)
+
+
+def run(fuzzer, seed, calls):
+    env = dict(os.environ, ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:exitcode=23",
+               UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1")
+    return subprocess.run([str(fuzzer), str(seed), str(calls)], capture_output=True,
+                          text=True, env=env, timeout=600)
+
+
+# 4 seeds x 250 000 calls: 1e6 calls (about 3 s), each seed a fresh process whose end is
+# ASan's leak check
+@pytest.mark.parametrize("seed", [1, 2, 3, 4])
+def test_fuzz_no_crash_no_sanitizer_report_no_leak(fuzzer, seed):
+    result = run(fuzzer, seed, 250000)
+    assert result.returncode == 0, result.stderr[-4000:]
+    assert result.stderr == ""
+    m = re.fullmatch(r"fuzz: seed (\d+), (\d+) calls: (\d+) ok, (\d+) error, (\d+) successful "
+                     r"steps, (\d+) messages logged, 0 failed\n", result.stdout)
+    assert m, result.stdout
+    calls, ok, error, steps = (int(m[i]) for i in (2, 3, 4, 5))
+    assert calls >= 250000 and ok + error > 0.95 * calls
+    assert steps > 10000 and error > 10000      # it got deep into stepping, and failed often
+
+
+def test_fuzz_is_reproducible(fuzzer):
+    first = run(fuzzer, 7, 20000)
+    assert first.returncode == 0 and first.stdout == run(fuzzer, 7, 20000).stdout
+
+
+# Bugs planted in the FMU's sources: the fuzzer must find each (so its checks are live).
+PLANTED = {
+    # the bug the fuzzer found first: fmi?FreeInstance left the host's FMU states behind
+    "states leak": ("fmu.c", "    while (inst->snapshots != NULL)\n"
+                             "        release_snapshot(inst->snapshots);\n", "",
+                    r"blocks the FMU allocated .* never freed|LeakSanitizer"),
+    # no range check of value references: reads past the variable table
+    "unchecked value reference": ("fmu.c", "if (vr >= FX_N_VARIABLES || fx_variables[vr].type",
+                                  "if (fx_variables[vr].type",
+                                  r"runtime error: index \d+ out of bounds|AddressSanitizer"),
+    # a step that does not check u: a non-finite output after a successful doStep
+    "unchecked u": ("model.c", "    if (!isfinite(u)) {\n", "    if (0) {\n",
+                    r"after a successful doStep, output"),
+}
+
+
+@pytest.mark.parametrize("bug", list(PLANTED))
+def test_fuzz_finds_a_planted_bug(sources, bug, tmp_path):
+    file, old, new, report = PLANTED[bug]
+
+    def plant(name, text):
+        if name != file:
+            return text
+        assert old in text
+        return text.replace(old, new, 1)
+    result = run(build_fuzzer(tmp_path / "fuzz", sources, plant), 1, 100000)
+    assert result.returncode != 0
+    assert re.search(report, result.stderr), result.stderr[-2000:]
+
+
+if __name__ == "__main__":
+    print(build_fuzzer(sys.argv[1] if len(sys.argv) > 1 else "build/fuzz/fuzz", fmu_sources()))
