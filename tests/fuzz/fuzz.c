@@ -21,7 +21,7 @@
    The driver keeps its own model of each instance's state and time from the standard and
    compares; the FMU's internals are used only to read the mode of a serialized state.
 
-   Hostile but legal (fuzzed): NaN, +-inf, huge, tiny and negative reals for every variable,
+   Hostile but legal (fuzzed): a host allocator that returns NULL (FMI 2.0); NaN, +-inf, huge, tiny and negative reals for every variable,
    steps and times; calls in states that do not allow them; unknown and wrong-type value
    references; NULL instance (a host that ignores a failed instantiate); NULL arrays with
    n = 0 and with n > 0; NULL strings; strings of any length and any bytes; bad GUIDs and
@@ -131,6 +131,9 @@ static void check_message(int status, const char *category, const char *message)
     if (strlen(message) >= 8192)
         die("message of %u bytes", (unsigned)strlen(message));
     messages_logged++;
+    /* an error names what failed: the FMI function, or a quantity and its value */
+    if (status == 3 && strncmp(message, "fmi", 3) != 0 && strstr(message, " = ") == NULL)
+        die("error message names neither the function nor a quantity: %s", message);
     if (status == 3 && message[0] != '\0')
         errors_logged++;
     if (verbose > 1)
@@ -153,9 +156,15 @@ static void logger3(fmi3InstanceEnvironment env, fmi3Status status, fmi3String c
     check_message((int)status, category, message);
 }
 
+/* fail_in = k > 0: the k-th allocation from now fails (a host out of memory) */
+static int fail_in;
+
 static void *counted_alloc(size_t n, size_t size)
 {
-    void *p = calloc(n ? n : 1, size ? size : 1);
+    void *p;
+    if (fail_in > 0 && --fail_in == 0)
+        return NULL;
+    p = calloc(n ? n : 1, size ? size : 1);
     if (p != NULL)
         live_blocks++;
     return p;
@@ -306,6 +315,10 @@ static void instantiate(int fmi, Slot *s)
         const fmi2CallbackFunctions *cb = good_callbacks ? &callbacks2
             : (chance(50) ? &callbacks2_no_logger : (chance(50) ? &callbacks2_no_memory : NULL));
         int type = chance(95) ? fmi2CoSimulation : fmi2ModelExchange;
+        if (chance(3)) {
+            fail_in = 1 + (int)below(2);    /* the instance or its name */
+            must = 0;
+        }
         /* NULL memory callbacks: this FMU then uses calloc/free (a documented choice), so
            the call may succeed or fail, and LeakSanitizer watches that memory */
         if (cb == &callbacks2_no_memory)
@@ -315,6 +328,7 @@ static void instantiate(int fmi, Slot *s)
                             chance(50) ? NULL : "file:///tmp", cb, fmi2False,
                             chance(50) ? fmi2True : fmi2False);
         must = must && type == fmi2CoSimulation;
+        fail_in = 0;
         if (cb == NULL && c != NULL)
             die("fmi2Instantiate accepted NULL callbacks");
     } else {
@@ -590,6 +604,7 @@ static uint32_t fnv1a(const unsigned char *p, size_t n)
 static void states(Slot *s, Slot *other)
 {
     unsigned long e0 = errors_logged;
+    int oom = s->fmi == 2 && chance(3);     /* the host's allocator fails */
     Snap *snap = &s->snaps[below(SNAPS)];
     Buf *buf = &bufs[s->fmi - 2][below(BUFS)];
     int st;
@@ -601,8 +616,10 @@ static void states(Slot *s, Slot *other)
             check(s, "GetFMUState(NULL)", st, GET_STATE, 0, e0);
             break;
         }
+        fail_in = oom;
         st = s->fmi == 2 ? fmi2GetFMUstate(s->c, &p) : fmi3GetFMUState(s->c, &p);
-        if (check(s, "GetFMUState", st, GET_STATE, 1, e0)) {
+        fail_in = 0;
+        if (check(s, "GetFMUState", st, GET_STATE, !(oom && p == NULL), e0)) {
             if (p == NULL)
                 die("GetFMUState gave NULL");
             snap->ptr = p;
@@ -680,8 +697,10 @@ static void states(Slot *s, Slot *other)
                 resum = 1;
             }
         }
+        fail_in = oom;
         st = s->fmi == 2 ? fmi2DeSerializeFMUstate(s->c, (fmi2Byte *)bytes, size, &p)
                          : fmi3DeserializeFMUState(s->c, bytes, size, &p);
+        fail_in = 0;
         if (resum && st == 0) {         /* the mode is what the bytes say */
             FxState fs;
             memcpy(&fs, bytes + 28, sizeof fs);
@@ -689,7 +708,7 @@ static void states(Slot *s, Slot *other)
             time = fs.time;
         }
         free(bytes);
-        if (check(s, "DeserializeFMUState", st, ANY, !corrupt, e0)) {
+        if (check(s, "DeserializeFMUState", st, ANY, !corrupt && !(oom && before == NULL), e0)) {
             if (p == NULL || (before != NULL && p != before))
                 die("DeserializeFMUState: state %p into %p", p, before);
             snap->ptr = p;
