@@ -2,6 +2,7 @@
 instances, reset, and the fmpy engine against the in-process engine."""
 import math
 import random
+import re
 import subprocess
 import sys
 import zipfile
@@ -103,6 +104,19 @@ def test_nan_input_is_an_error(fmus, name):
     unit.call("doStep", 0.0, 1e-3)
     unit.set_values({name: math.nan})
     with pytest.raises(FmuError, match=f"input {name} = nan at t = 0.001: must be finite"):
+        unit.call("doStep", 1e-3, 1e-3)
+    unit.free()
+
+
+def test_overflowing_input_is_an_error_naming_the_quantity(fmus):
+    """A user's q = 1e300: Phi(e1) = k3 |e1| ** 1.2 overflows; the message says S overflowed,
+    and why (not Python's "(34, 'Numerical result out of range')")."""
+    unit = controller(fmus)
+    unit.call("exitInitializationMode")
+    unit.call("doStep", 0.0, 1e-3)
+    unit.set_values({"q": 1e300})
+    with pytest.raises(FmuError, match=re.escape(
+            "S = inf at t = 0.001: the sliding variable overflowed (e1 = 1e+300")):
         unit.call("doStep", 1e-3, 1e-3)
     unit.free()
 

@@ -93,3 +93,14 @@ def test_time_derivative_of_odd_phi_along_a_trajectory():
         t = 0.0107 * k
         fd = (phi.odd(e1(t + h)) - phi.odd(e1(t - h))) / (2 * h)
         assert fd == pytest.approx(phi.slope(e1(t)) * e2(t), rel=1e-6, abs=1e-6)
+
+
+def test_power_is_c_pow_where_python_raises():
+    """a ** p, with +inf where Python raises (a result too large, 0 ** negative): what the
+    C model's pow returns, so both compute the same doubles on the way to a named error."""
+    from fxsmc.functions import power
+    assert power(1e300, 1.2) == math.inf            # (1e300) ** 1.2 raises OverflowError
+    assert power(0.0, -0.5) == math.inf             # 0.0 ** -0.5 raises ZeroDivisionError
+    assert power(1e-300, -2.0) == math.inf
+    for a, p in ((2.0, 0.5), (1e-300, 3.0), (0.0, 1.5), (math.inf, 1.2), (7.3, -1.2)):
+        assert power(a, p) == a ** p

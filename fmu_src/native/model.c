@@ -307,8 +307,8 @@ static int smoothed_power_failed(const FxSmoothedPower *sp, const char *p_name,
     fx_format_number(ka, sizeof ka, sp->ka);
     fx_format_number(kb, sizeof kb, sp->kb);
     append(msg, size, "invalid parameter: %s = %s, %s = %s: the constants ka = %s, kb = %s of "
-           "the C1 replacement below |e1| = %s are not finite", p_name, p, xi_name, xi, ka, kb,
-           xi_name);
+           "the C1 replacement of sig(e)^p below |e| = xi are not finite", p_name, p, xi_name,
+           xi, ka, kb);
     return -1;
 }
 
