@@ -5,7 +5,7 @@ the FMU's statuses, state machine and outputs after each (what it fuzzes and wha
 not: the comment at its top). Any crash, sanitizer report, leak or broken invariant makes
 it exit non-zero with the call number; the seed and the count reproduce it:
 
-    python tests/test_fuzz.py build/fuzz/fuzz && build/fuzz/fuzz SEED CALLS [-v|-vv]
+    python tests/test_fuzz.py build/out/fuzz/fuzz && build/out/fuzz/fuzz SEED CALLS [-v|-vv]
 """
 import os
 import re
@@ -129,4 +129,5 @@ def test_fuzz_finds_a_planted_bug(sources, bug, tmp_path):
 
 
 if __name__ == "__main__":
-    print(build_fuzzer(sys.argv[1] if len(sys.argv) > 1 else "build/fuzz/fuzz", fmu_sources()))
+    out = sys.argv[1] if len(sys.argv) > 1 else "build/out/fuzz/fuzz"
+    print(build_fuzzer(out, fmu_sources()))
