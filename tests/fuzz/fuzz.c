@@ -21,16 +21,17 @@
    The driver keeps its own model of each instance's state and time from the standard and
    compares; the FMU's internals are used only to read the mode of a serialized state.
 
-   Hostile but legal (fuzzed): a host allocator that returns NULL (FMI 2.0); NaN, +-inf, huge, tiny and negative reals for every variable,
-   steps and times; calls in states that do not allow them; unknown and wrong-type value
-   references; NULL instance (a host that ignores a failed instantiate); NULL arrays with
-   n = 0 and with n > 0; NULL strings; strings of any length and any bytes; bad GUIDs and
-   tokens, NULL callbacks; repeated terminate/reset/free of states; FMU states got into new
-   or existing snapshots, set into another instance of the same FMU, freed, freed twice
-   through the NULL the FMU leaves, serialized into short buffers, byte-corrupted, truncated,
-   extended, and corrupted with a recomputed checksum (a corruption the checksum misses);
-   freeing an instance that still has FMU states (the FMU must free them: "frees all memory
-   allocated by the functions of the FMU interface").
+   Hostile but legal (fuzzed): a host allocator that returns NULL (FMI 2.0); NaN, +-inf,
+   huge, tiny and negative reals for every variable, steps and times; calls in states that
+   do not allow them; unknown and wrong-type value references; NULL instance (a host that
+   ignores a failed instantiate); NULL arrays with n = 0 and with n > 0; NULL strings;
+   strings of any length and any bytes; bad GUIDs and tokens, NULL callbacks; repeated
+   terminate/reset/free of states; FMU states got into new or existing snapshots, set into
+   another instance of the same FMU, freed, freed twice through the NULL the FMU leaves,
+   serialized into short buffers, byte-corrupted, truncated, extended, and corrupted with a
+   recomputed checksum (a corruption the checksum misses); freeing an instance that still
+   has FMU states (the FMU must free them: "frees all memory allocated by the functions of
+   the FMU interface").
    Contract violations (not fuzzed: no library can defend against them): freed or foreign
    pointers as instance or state, arrays shorter than their count, non-terminated strings,
    calls from several threads at once, using a state after its instance was freed. */
@@ -446,11 +447,17 @@ static void set_get(Slot *s, int kind, int get)
         case 4: fn = "fmi3SetString"; st = fmi3SetString(c, VRS, n, ARR(strs), nvalues); break;
         case 5: fn = "fmi3GetString"; st = fmi3GetString(c, VRS, n, ARR(strs), nvalues); break;
         case 6:
-            if (chance(50)) { fn = "fmi3SetInt32"; st = fmi3SetInt32(c, VRS, n, ARR(i32), nvalues); }
+            if (chance(50)) {
+                fn = "fmi3SetInt32";
+                st = fmi3SetInt32(c, VRS, n, ARR(i32), nvalues);
+            }
             else { fn = "fmi3SetInt64"; st = fmi3SetInt64(c, VRS, n, ARR(i64), nvalues); }
             break;
         default:
-            if (chance(50)) { fn = "fmi3GetInt32"; st = fmi3GetInt32(c, VRS, n, ARR(i32), nvalues); }
+            if (chance(50)) {
+                fn = "fmi3GetInt32";
+                st = fmi3GetInt32(c, VRS, n, ARR(i32), nvalues);
+            }
             else { fn = "fmi3GetInt64"; st = fmi3GetInt64(c, VRS, n, ARR(i64), nvalues); }
             break;
         }
