@@ -695,13 +695,13 @@ static void check_fmi2(const Fmi2 *api, double u_trace[200])
                  "alpha is a fixed parameter: it cannot be set after initialization");
     to_step_mode(api, c);
     EXPECT_ERROR(api->doStep(c, 0.0, 0.0, fmi2True), log,
-                 "communicationStepSize = 0.0: must be finite and > 0");
+                 "communicationStepSize = 0: must be finite and > 0");
     to_step_mode(api, c);
     EXPECT_ERROR(api->doStep(c, 0.0, -1e-3, fmi2True), log,
                  "communicationStepSize = -0.001: must be finite and > 0");
     to_step_mode(api, c);
     EXPECT_ERROR(api->doStep(c, 0.5, 1e-3, fmi2True), log,
-                 "currentCommunicationPoint = 0.5 does not match the FMU's time 0.0");
+                 "currentCommunicationPoint = 0.5 does not match the FMU's time 0 ");
     to_step_mode(api, c);
     EXPECT(api->doStep(c, 0.0, 1e-3, fmi2True) == fmi2OK, "first step");
     value = NAN;
@@ -713,7 +713,7 @@ static void check_fmi2(const Fmi2 *api, double u_trace[200])
     EXPECT(api->doStep(c, 0.0, 1e-3, fmi2True) == fmi2OK, "first step");
     api->setReal(c, &vr_lambda2, 1, &minus3);
     EXPECT_ERROR(api->doStep(c, 1e-3, 1e-3, fmi2True), log,
-                 "invalid parameter: lambda2 = -3.0: must be finite and > 0");
+                 "invalid parameter: lambda2 = -3: must be finite and > 0");
     EXPECT(api->getString(c, &vr_ctrl, 1, &name) == fmi2OK && strcmp(name, "proposed") == 0,
            "getString");
 
