@@ -1,6 +1,7 @@
 """Manipulator: the paper's single-link manipulator m q'' + b q' + n sin q = u + d as an
 FMI 2.0 co-simulation unit. Declares its variables and delegates to fxsmc.plant."""
 from pythonfmu import Fmi2Causality
+from pythonfmu.enums import Fmi2Initial
 
 from fxsmc.fmi import Face as Fmi2Slave      # the name pythonfmu's loader looks for
 from fxsmc.interface import PLANT_INPUTS, PLANT_OUTPUTS, PLANT_ROWS
@@ -13,12 +14,14 @@ class Manipulator(Fmi2Slave):
     model_description = ("Single-link manipulator m q'' + b q' + n sin(q) = u + d of Chen & "
                          "Krasnov (2025), section 4; RK4 with u held, split at the "
                          "disturbance's jumps")
+    initial_input_dependencies = {"d": ("d_ext",)}
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self.declare_parameters(ROWS)
         self.declare_reals(Fmi2Causality.input, INPUTS)
-        self.declare_reals(Fmi2Causality.output, OUTPUTS)
+        # The outputs are calculated from the parameters when initialization ends.
+        self.declare_reals(Fmi2Causality.output, OUTPUTS, Fmi2Initial.calculated)
         self.model = None
 
     def exit_initialization_mode(self):

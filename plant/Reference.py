@@ -1,6 +1,7 @@
 """Reference: the reference trajectory q_r(t) and its derivatives as an FMI 2.0
 co-simulation unit. Declares its variables and delegates to fxsmc.plant."""
 from pythonfmu import Fmi2Causality
+from pythonfmu.enums import Fmi2Initial
 
 from fxsmc.fmi import Face as Fmi2Slave      # the name pythonfmu's loader looks for
 from fxsmc.interface import REFERENCE_OUTPUTS, REFERENCE_ROWS
@@ -15,7 +16,8 @@ class Reference(Fmi2Slave):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self.declare_parameters(ROWS)
-        self.declare_reals(Fmi2Causality.output, OUTPUTS)
+        # The outputs are calculated from the parameters when initialization ends.
+        self.declare_reals(Fmi2Causality.output, OUTPUTS, Fmi2Initial.calculated)
         self.model = None
 
     def exit_initialization_mode(self):

@@ -209,7 +209,8 @@ def test_interface_equals_the_pythonfmu_face(native_fmus):
         assert (v.valueReference, v.description, v.causality) == (
             int(sv.get("valueReference")), sv.get("description"), sv.get("causality"))
         assert v.unit == (list(sv)[0].get("unit"))
-    assert v3["controller"].type == "String" and v3["observer"].type == "Boolean"
+    assert v3["controller"].type == "Enumeration" and v3["observer"].type == "Boolean"
+    assert v3["controller"].declaredType.name == "Controller"
     cs3 = ElementTree.fromstring(model_description(native_fmus[FMI3])).find("CoSimulation")
     assert cs3.get("canGetAndSetFMUState") == cs3.get("canSerializeFMUState") == "true"
     assert float(md3.defaultExperiment.stepSize) == 1e-3
@@ -382,7 +383,10 @@ def python_message(bad):
     for p in parameters.TABLE:
         if p.name in bad:
             try:
-                p.check(bad[p.name])
+                if p.kind == "enum":                # set as an item value
+                    p.item_choice(bad[p.name])
+                else:
+                    p.check(bad[p.name])
             except parameters.ParameterError as exc:
                 problems.append(str(exc))
     return "invalid parameter: " + "; ".join(problems)
@@ -391,11 +395,11 @@ def python_message(bad):
 BAD_PARAMETERS = [
     {"sigma": 1.5}, {"observer_sigma": 0.0}, {"lambda1": 0.0}, {"k3": -2.5},
     {"observer_k3": math.inf}, {"gamma": math.nan}, {"alpha": -1.0}, {"input_gain": 0.0},
-    {"controller": "pid"}, {"controller": "it's"}, {"controller": "50%s\\n\t"},
+    {"controller": 0}, {"controller": 6}, {"controller": -2147483648},
     {"u_max": -5e-324}, {"lambda2": -0.0},
     {"sigma": 1e16}, {"sigma": 1e15}, {"gamma": -(0.1 + 0.2)}, {"k3": -1e-05},
     {"li_xi": -123456789012345678.0}, {"beta": -math.inf}, {"sigma": 1.0},
-    {"sigma": 1.5, "k3": -2.5, "controller": "x", "observer_sigma": 0.0},
+    {"sigma": 1.5, "k3": -2.5, "controller": 9, "observer_sigma": 0.0},
 ]
 
 

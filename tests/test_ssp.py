@@ -26,7 +26,8 @@ def test_ssp_sources_are_current():
 def test_sources_are_valid_ssp_1_0():
     assert ssp.schema_problems(ROOT / "ssp" / "SystemStructure.ssd", "ssd") == []
     for name in scenarios.SCENARIOS:
-        assert ssp.schema_problems(ROOT / "ssp" / f"{name}.ssv", "ssv") == []
+        for comp in ssp.COMPONENTS:
+            assert ssp.schema_problems(ROOT / "ssp" / ssp.ssv_name(name, comp), "ssv") == []
 
 
 def test_schema_check_can_fail(tmp_path):
@@ -42,7 +43,7 @@ def test_package_contents_and_loop(fmus):
     assert {"SystemStructure.ssd", "resources/FixedTimeSMC.fmu",
             "resources/FixedTimeSMC-native.fmu", "resources/FixedTimeSMC-fmi3.fmu",
             "resources/Manipulator.fmu", "resources/Reference.fmu"} | {
-        f"{s}.ssv" for s in scenarios.SCENARIOS} == names
+        ssp.ssv_name(s, c) for s in scenarios.SCENARIOS for c in ssp.COMPONENTS} == names
     system = ssp.load(fmus["ClosedLoop"])
     assert set(system.components) == {"reference", "controller", "plant"}
     assert system.components["controller"].fmu.name == "FixedTimeSMC-native.fmu"
@@ -69,10 +70,10 @@ def test_scenario_and_ssp_parameter_set_give_the_same_run(fmus, tmp_path):
 
 
 def broken(tmp_path, fmus, edit_ssd=None, edit_ssv=None):
-    """A copy of the SSP folder with its SSD or example1-case1.ssv edited."""
+    """A copy of the SSP folder with its SSD or example1-case1.controller.ssv edited."""
     d = tmp_path / "ssp"
     shutil.copytree(ssp.folder_of(fmus["ClosedLoop"]), d)
-    for name, edit in ((ssp.SSD_NAME, edit_ssd), ("example1-case1.ssv", edit_ssv)):
+    for name, edit in ((ssp.SSD_NAME, edit_ssd), ("example1-case1.controller.ssv", edit_ssv)):
         if edit:
             (d / name).write_text(edit((d / name).read_text()))
     return d
@@ -85,10 +86,21 @@ CASES = [
     (dict(edit_ssd=lambda s: s.replace("resources/Reference.fmu", "resources/Nope.fmu")),
      "ssd:Component 'reference': no file resources/Nope.fmu"),
     (dict(edit_ssv=lambda s: s.replace('name="lambda1"', 'name="lambda9"')),
-     "example1-case1.ssv: ssv:Parameter 'lambda9': no component"),
+     "example1-case1.controller.ssv: ssv:Parameter 'lambda9': component 'controller' has "
+     "no parameter or input of that name"),
+    (dict(edit_ssv=lambda s: s.replace('name="lambda1"', 'name="q0"')),
+     "example1-case1.controller.ssv: ssv:Parameter 'q0': component 'controller' has no"),
     (dict(edit_ssv=lambda s: s.replace('<ssv:Real value="0.5" />', '<ssv:Real value="1.5" />',
                                        1)),
-     "example1-case1.ssv: ssv:Parameter 'sigma': sigma = 1.5: must be in (0, 1)"),
+     "example1-case1.controller.ssv: ssv:Parameter 'sigma': sigma = 1.5: must be in (0, 1)"),
+    (dict(edit_ssv=lambda s: s.replace('<ssv:Integer value="1" />', '<ssv:Integer value="6" />',
+                                       1)),
+     "example1-case1.controller.ssv: ssv:Parameter 'controller': controller = 6: must be one "
+     "of 1 (proposed)"),
+    (dict(edit_ssv=lambda s: s.replace('<ssv:Integer value="1" />', '<ssv:String value="li" />',
+                                       1)),
+     "example1-case1.controller.ssv: ssv:Parameter 'controller': ssv:String given, "
+     "ssv:Integer expected (one of 1 (proposed)"),
 ]
 
 

@@ -12,7 +12,7 @@ from xml.etree.ElementTree import Element, SubElement, tostring
 from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability
 from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Initial, Fmi2Status
-from pythonfmu.variables import Boolean, Real, String
+from pythonfmu.variables import Boolean, Integer, Real
 
 from . import __version__, parameters
 
@@ -47,6 +47,40 @@ class UnitReal(Real):
         return node
 
 
+class EnumerationVariable(Integer):
+    """An FMI 2.0 Enumeration variable of a table row with choices (pythonfmu 0.7 has no
+    Enumeration): <Enumeration declaredType=... start=.../>, read and set through
+    fmi2GetInteger/fmi2SetInteger as pythonfmu does for an Integer (it is one here). The
+    face's attribute keeps the library's name of the choice; the value maps through the
+    row (Parameter.item_value / item_choice)."""
+
+    def __init__(self, row, face, **kwargs):
+        super().__init__(row.name, getter=lambda: row.item_value(getattr(face, row.name)),
+                         **kwargs)
+        self.row = row
+
+    def to_xml(self):
+        node = super().to_xml()
+        node.remove(node.find("Integer"))
+        SubElement(node, "Enumeration", declaredType=self.row.type_name,
+                   start=str(self.row.item_value(self.row.default)))
+        return node
+
+
+def type_definitions(rows):
+    """<TypeDefinitions> with one SimpleType/Enumeration per row with choices, or None."""
+    rows = [p for p in rows if p.kind == "enum"]
+    if not rows:
+        return None
+    types = Element("TypeDefinitions")
+    for p in rows:
+        enum = SubElement(SubElement(types, "SimpleType", name=p.type_name,
+                                     description=p.description), "Enumeration")
+        for value, item, _, help in p.items:
+            SubElement(enum, "Item", name=item, value=str(value), description=help)
+    return types
+
+
 class Face(Fmi2Slave):
     """Base of our pythonfmu faces.
 
@@ -54,6 +88,8 @@ class Face(Fmi2Slave):
     face's file, so the faces import this class under the name Fmi2Slave."""
 
     model_description = ""
+    # output -> the inputs it reads when initialization ends (the InitialUnknowns' knowns)
+    initial_input_dependencies = {}
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=10.0, step_size=1e-3)
 
     def __init__(self, **kwargs):
@@ -73,29 +109,45 @@ class Face(Fmi2Slave):
             setattr(self, p.name, p.default)
             variability = (Fmi2Variability.tunable if p.name in tunable
                            else Fmi2Variability.fixed)
-            desc = f"{p.description} [{p.valid}]"
+            desc = f"{p.description} [{p.valid_items if p.kind == 'enum' else p.valid}]"
             if p.symbol:
                 desc = f"{p.symbol}: {desc}"
             kw = dict(causality=Fmi2Causality.parameter, variability=variability,
                       description=desc, setter=self._setter(p.name, p.name in tunable))
             if p.kind == "enum":
-                var = String(p.name, **kw)
+                kw["setter"] = self._enum_setter(p, p.name in tunable)
+                var = EnumerationVariable(p, self, **kw)
             elif p.kind == "bool":
                 var = Boolean(p.name, **kw)
             else:
                 var = UnitReal(p.name, unit=p.unit, **kw)
             self.register_variable(var)
 
-    def declare_reals(self, causality, specs):
-        """Inputs or outputs: specs = [(name, start, unit, description)]."""
+    def declare_reals(self, causality, specs, initial=Fmi2Initial.exact):
+        """Inputs or outputs: specs = [(name, start, unit, description)]. Outputs are
+        `exact` (their start value holds until the first step) or `calculated` at
+        initialization from the parameters (listed in InitialUnknowns)."""
         for name, start, unit, desc in specs:
             setattr(self, name, start)
             kw = dict(causality=causality, description=desc)
             if causality == Fmi2Causality.output:
-                kw["initial"] = Fmi2Initial.exact
+                kw["initial"] = initial
             else:
                 kw["variability"] = Fmi2Variability.continuous
             self.register_variable(UnitReal(name, unit=unit, **kw))
+
+    def _enum_setter(self, row, tunable):
+        """Set through fmi2SetInteger: the value is stored as the choice's name, or, when no
+        choice has it, as the number itself, so that the check at exitInitializationMode
+        reports it with the valid values."""
+        def set_value(value):
+            try:
+                setattr(self, row.name, row.item_choice(value))
+            except parameters.ParameterError:
+                setattr(self, row.name, value)
+            if tunable:
+                self.retune_pending = True
+        return set_value
 
     def _setter(self, name, tunable):
         def set_value(value):
@@ -137,6 +189,8 @@ class Face(Fmi2Slave):
         for p in rows:
             value = getattr(self, p.name)
             try:
+                if p.kind == "enum" and value not in p.choices:
+                    p.item_choice(value)            # raises, naming the valid values
                 values[p.name] = p.check(value)
             except parameters.ParameterError as exc:
                 problems.append(str(exc))
@@ -165,20 +219,55 @@ class Face(Fmi2Slave):
 
     # -- modelDescription.xml ------------------------------------------------------------------
     def to_xml(self, model_options=dict()):
-        """pythonfmu's model description with unit definitions, and reproducible: the GUID is
-        a hash of the variables and the version, and no generation date is written."""
+        """pythonfmu's model description with unit and type definitions and the real
+        dependencies, and reproducible: the GUID is a hash of the variables and the version,
+        and no generation date is written."""
         root = super().to_xml(model_options)
         root.attrib.pop("generationDateAndTime", None)
+        index = list(root).index(root.find("CoSimulation")) + 1
         used = sorted({v.unit for v in self.vars.values() if getattr(v, "unit", "")})
         if used:
             units = Element("UnitDefinitions")
             for name in used:
                 SubElement(SubElement(units, "Unit", name=name), "BaseUnit",
                            {k: str(e) for k, e in UNITS[name].items()})
-            index = list(root).index(root.find("CoSimulation")) + 1
             root.insert(index, units)
-        digest = hashlib.sha256(tostring(root.find("ModelVariables"))
+            index += 1
+        types = type_definitions([v.row for v in self.vars.values()
+                                  if isinstance(v, EnumerationVariable)])
+        if types is not None:
+            root.insert(index, types)
+        root.remove(root.find("ModelStructure"))
+        root.append(self.model_structure())
+        digest = hashlib.sha256((b"" if types is None else tostring(types))
+                                + tostring(root.find("ModelStructure"))
+                                + tostring(root.find("ModelVariables"))
                                 + self.modelName.encode() + root.get("version", "").encode())
         root.set("guid", "{%s}" % uuid.UUID(bytes=digest.digest()[:16], version=5))
         return root
 
+
+    def model_structure(self):
+        """<ModelStructure>: no output depends directly on an input (dependencies=""): an
+        output changes only in doStep, never when an input is set between steps, so a
+        master sees no algebraic loop. Outputs calculated at initialization are
+        InitialUnknowns, depending on the parameters (and on no input), as FMI 2.0 asks."""
+        ms = Element("ModelStructure")
+        order = list(self.vars.values())
+        outputs = [i + 1 for i, v in enumerate(order) if v.causality == Fmi2Causality.output]
+        if outputs:
+            node = SubElement(ms, "Outputs")
+            for i in outputs:
+                SubElement(node, "Unknown", index=str(i), dependencies="")
+        calculated = [i for i in outputs if order[i - 1].initial == Fmi2Initial.calculated]
+        if calculated:
+            index = {v.name: i + 1 for i, v in enumerate(order)}
+            params = [i + 1 for i, v in enumerate(order)
+                      if v.causality == Fmi2Causality.parameter]
+            node = SubElement(ms, "InitialUnknowns")
+            for i in calculated:
+                extra = [index[n] for n in
+                         self.initial_input_dependencies.get(order[i - 1].name, ())]
+                SubElement(node, "Unknown", index=str(i),
+                           dependencies=" ".join(str(k) for k in sorted(params + extra)))
+        return ms

@@ -51,7 +51,7 @@ LDFLAGS = ("-shared", "-Wl,-z,defs", "-lm")
 class Variable:
     name: str
     vr: int
-    type: str               # Real | Boolean | String
+    type: str               # Real | Boolean | Enumeration (set as Integer / Int64)
     causality: str          # parameter | input | output | independent
     variability: str        # fixed | tunable | continuous
     start: object
@@ -65,13 +65,14 @@ def variables():
     observer rows, then the inputs and outputs of fxsmc.interface (as the pythonfmu face)."""
     out = []
     for p in CONTROLLER_ROWS:
-        desc = f"{p.description} [{p.valid}]"
+        desc = f"{p.description} [{p.valid_items if p.kind == 'enum' else p.valid}]"
         if p.symbol:
             desc = f"{p.symbol}: {desc}"
-        kind = {"enum": "String", "bool": "Boolean", "real": "Real"}[p.kind]
+        kind = {"enum": "Enumeration", "bool": "Boolean", "real": "Real"}[p.kind]
+        start = p.item_value(p.default) if p.kind == "enum" else p.default
         out.append(Variable(p.name, len(out), kind, "parameter",
                             "tunable" if p.name in CONTROLLER_TUNABLE else "fixed",
-                            p.default, p.unit, desc, p))
+                            start, p.unit, desc, p))
     for causality, specs in (("input", CONTROLLER_INPUTS), ("output", CONTROLLER_OUTPUTS)):
         for name, start, unit, desc in specs:
             out.append(Variable(name, len(out), "Real", causality, "continuous", float(start),
@@ -104,10 +105,29 @@ def _units(used, parent):
                    {k: str(e) for k, e in UNITS[name].items()})
 
 
-def _common_children(root, vs):
-    """UnitDefinitions, LogCategories and DefaultExperiment, the same in both versions."""
+def _type_definitions(root, vs, fmi_version):
+    """One enumeration type per table row with choices (FMI 2.0 SimpleType/Enumeration,
+    FMI 3.0 EnumerationType), items 1..N as the row maps them."""
+    rows = [v.row for v in vs if v.type == "Enumeration"]
+    if not rows:
+        return
+    types = SubElement(root, "TypeDefinitions")
+    for p in rows:
+        if fmi_version == 2:
+            enum = SubElement(SubElement(types, "SimpleType", name=p.type_name,
+                                         description=p.description), "Enumeration")
+        else:
+            enum = SubElement(types, "EnumerationType", name=p.type_name,
+                              description=p.description)
+        for value, item, _, help in p.items:
+            SubElement(enum, "Item", name=item, value=str(value), description=help)
+
+
+def _common_children(root, vs, fmi_version):
+    """UnitDefinitions, TypeDefinitions, LogCategories and DefaultExperiment."""
     used = {v.unit for v in vs if v.unit}
     _units(used, root)
+    _type_definitions(root, vs, fmi_version)
     cats = SubElement(root, "LogCategories")
     for name, desc in LOG_CATEGORIES:
         SubElement(cats, "Category", name=name, description=desc)
@@ -130,7 +150,7 @@ def model_description_fmi2():
     files = SubElement(cs, "SourceFiles")
     for name in _c_sources(2):
         SubElement(files, "File", name=name)
-    _common_children(root, vs)
+    _common_children(root, vs, 2)
     mv = SubElement(root, "ModelVariables")
     for v in vs:
         attrs = dict(name=v.name, valueReference=str(v.vr), description=v.description,
@@ -146,11 +166,13 @@ def model_description_fmi2():
         elif v.type == "Boolean":
             SubElement(sv, "Boolean", start="true" if v.start else "false")
         else:
-            SubElement(sv, "String", start=v.start)
+            SubElement(sv, "Enumeration", declaredType=v.row.type_name, start=str(v.start))
+    # No output depends directly on an input: outputs change only in doStep. They are
+    # `exact` (zero until the first step), so FMI 2.0 asks for no InitialUnknowns.
     outputs = SubElement(SubElement(root, "ModelStructure"), "Outputs")
     for i, v in enumerate(vs):
         if v.causality == "output":
-            SubElement(outputs, "Unknown", index=str(i + 1))
+            SubElement(outputs, "Unknown", index=str(i + 1), dependencies="")
     guid = _token(mv, 2)
     root.set("guid", guid)
     return _xml(root), guid
@@ -171,7 +193,7 @@ def model_description_fmi3():
                providesPerElementDependencies="false",
                canHandleVariableCommunicationStepSize="true", hasEventMode="false",
                providesIntermediateUpdate="false", canReturnEarlyAfterIntermediateUpdate="false")
-    _common_children(root, vs_all)
+    _common_children(root, vs_all, 3)
     mv = SubElement(root, "ModelVariables")
     for v in vs_all:
         attrs = dict(name=v.name, valueReference=str(v.vr), description=v.description,
@@ -188,11 +210,14 @@ def model_description_fmi3():
             attrs["start"] = "true" if v.start else "false"
             SubElement(mv, "Boolean", attrs)
         else:
-            SubElement(SubElement(mv, "String", attrs), "Start", value=v.start)
+            attrs["declaredType"] = v.row.type_name
+            attrs["start"] = str(v.start)
+            SubElement(mv, "Enumeration", attrs)
+    # As in FMI 2.0: no direct feedthrough; outputs `exact`, so no InitialUnknown.
     ms = SubElement(root, "ModelStructure")
     for v in vs:
         if v.causality == "output":
-            SubElement(ms, "Output", valueReference=str(v.vr))
+            SubElement(ms, "Output", valueReference=str(v.vr), dependencies="")
     token = _token(mv, 3)
     root.set("instantiationToken", token)
     return _xml(root), token
@@ -245,14 +270,16 @@ def variable_header(guid, token):
     rows = []
     for v in vs_all:
         p = v.row
-        ctype = {"Real": "FX_REAL", "Boolean": "FX_BOOLEAN", "String": "FX_STRING"}[v.type]
-        start = (_real(v.start) if v.type == "Real" and v.start is not None
+        ctype = {"Real": "FX_REAL", "Boolean": "FX_BOOLEAN",
+                 "Enumeration": "FX_ENUMERATION"}[v.type]
+        start = (_real(v.start) if v.type in ("Real", "Enumeration") and v.start is not None
                  else "1.0" if v.type == "Boolean" and v.start else "0.0")
-        start_string = _c_string(v.start) if v.type == "String" else "NULL"
-        rows.append("    {%s, %s, FX_%s, FX_%s, %s, %s, %s, %s}" % (
+        rng = (parameters.Range(1.0, float(len(p.choices)), False, False)
+               if v.type == "Enumeration" else p.range if p is not None else None)
+        valid = p.valid_items if v.type == "Enumeration" else p.valid if p else None
+        rows.append("    {%s, %s, FX_%s, FX_%s, %s, %s, %s}" % (
             _c_string(v.name), ctype, v.causality.upper(), v.variability.upper(), start,
-            start_string, _c_range(p.range if p is not None else None),
-            _c_string(p.valid) if p is not None else "NULL"))
+            _c_range(rng), _c_string(valid) if valid is not None else "NULL"))
     names = ", ".join(_c_string(c) for c in parameters.CONTROLLERS)
     table = " \\\n".join(r + "," for r in rows)
     return f"""\
@@ -274,7 +301,7 @@ enum FxValueReference {{
 #define FX_N_CONTROLLERS {len(parameters.CONTROLLERS)}
 #define FX_CONTROLLER_NAMES {{{names}}}
 
-/* name, type, causality, variability, start, start string, valid range
+/* name, type, causality, variability, start (Enumeration: its value), valid range
    {{has_low, low, low_open, has_high, high, high_open, nonzero}}, its text */
 #define FX_VARIABLE_TABLE {{ \\
 {table} \\

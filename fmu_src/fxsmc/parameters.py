@@ -11,6 +11,19 @@ from dataclasses import dataclass
 CONTROLLERS = ("proposed", "proposed-as-printed", "proposed-discontinuous", "li", "liu")
 DISTURBANCES = ("none", "constant", "sine", "example1")
 REFERENCES = ("sine", "constant")
+# One line per choice, for the FMUs' enumeration items (the row's description says it all
+# in one sentence, for the tables).
+CHOICE_HELP = {
+    "controller": ("(3.24)/(3.25) with the correct derivative term",
+                   "(3.25)+(3.26) as printed in the paper",
+                   "the discontinuous law (3.12)",
+                   "Li's law (section 4 comparison)",
+                   "Liu's law (section 4 comparison)"),
+    "disturbance": ("no disturbance", "d_amplitude", "d_amplitude*sin(d_frequency*t)",
+                    "the paper's piecewise d of Example 1"),
+    "reference": ("ref_offset + ref_amplitude*sin(ref_frequency*t + ref_phase)",
+                  "ref_offset"),
+}
 
 
 class ParameterError(ValueError):
@@ -65,6 +78,42 @@ class Parameter:
     unit: str = ""
     range: Range = None     # for reals
     choices: tuple = ()     # for enumerations (strings)
+    choice_help: tuple = ()  # one line per choice
+
+    # -- enumerations: the one name <-> value mapping -------------------------------------
+    # The library works with the names; every FMU declares the row as an FMI Enumeration
+    # whose item values are 1..N in the order of `choices` (Modelica's convention), set
+    # through the Integer functions, and the SSVs carry those values as ssv:Integer.
+    @property
+    def type_name(self):
+        """The FMI SimpleType of an enumeration row: 'Controller' for 'controller'."""
+        return self.name.capitalize()
+
+    @property
+    def items(self):
+        """(value, item name, library name, description) of every choice. Item names are
+        the library's names with '-' written '_', so that tools which turn an FMI
+        enumeration into a Modelica one (identifiers only) can."""
+        return tuple((i, c.replace("-", "_"), c, h) for i, (c, h) in
+                     enumerate(zip(self.choices, self.choice_help), start=1))
+
+    def item_value(self, name):
+        """The enumeration value 1..N of the choice `name`."""
+        return self.choices.index(self.check(name)) + 1
+
+    def item_choice(self, value):
+        """The choice of the enumeration value `value`; a ParameterError naming the row
+        and its valid values otherwise."""
+        if isinstance(value, bool) or not (isinstance(value, int) or (
+                isinstance(value, float) and value.is_integer())) \
+                or not 1 <= value <= len(self.choices):
+            raise ParameterError(f"{self.name} = {value!r}: must be {self.valid_items}")
+        return self.choices[int(value) - 1]
+
+    @property
+    def valid_items(self):
+        """The valid enumeration values as messages show them: '1 (proposed), ..., 5 (liu)'."""
+        return "one of " + ", ".join(f"{v} ({c})" for v, _, c, _ in self.items)
 
     @property
     def kind(self):
@@ -84,7 +133,7 @@ class Parameter:
         return str(self.range)
 
     def parse(self, text):
-        """A value from its text (CLI, .ssv); raises ParameterError naming the parameter."""
+        """A value from its text (CLI); raises ParameterError naming the parameter."""
         if self.kind == "enum":
             value = text
         elif self.kind == "bool":
@@ -114,7 +163,8 @@ class Parameter:
 
 def _p(name, component, default, description, symbol="", unit="", rng=POSITIVE, choices=()):
     return Parameter(name, component, default, description, symbol, unit,
-                     None if choices or isinstance(default, bool) else rng, tuple(choices))
+                     None if choices or isinstance(default, bool) else rng, tuple(choices),
+                     CHOICE_HELP.get(name, ()) if choices else ())
 
 
 TABLE = (

@@ -5,9 +5,18 @@ interfaces (so no list of names is kept by hand); `pack` makes build/out/ClosedL
 (SSD and SSVs at the root, FMUs under resources/); `load` reads an .ssp or a folder back
 and checks it, with errors that name the file and the element.
 
-Every SSV holds a whole scenario under the table's names, and the SSD binds the same SSV to
-each component: by the SSP standard a component takes the names it has and ignores the
-rest. The SSD binds example1-case1; another parameter set replaces that binding.
+A parameter set (one scenario) is one SSV per component, `<set>.<component>.ssv`, each
+holding only the names that component has (ssv:ParameterSet name="<set>" in all three), so
+that no tool meets a name it cannot bind (OMSimulator logs an error for each). The SSD binds
+example1-case1's three files; choosing another set (--parameter-set NAME) rebinds the three
+together. Choices (controller, disturbance, reference) are FMI Enumerations in the FMUs and
+ssv:Integer item values here (1..N, fxsmc.parameters.Parameter.items): OMSimulator's SSV
+reader applies only ssv:Real, ssv:Integer and ssv:Boolean. The parameter's description
+carries the choice's name for the human reader.
+
+The system carries the fixed-step master and its step for libcosim (osp:FixedStepAlgorithm
+in the default experiment) and for OMSimulator (oms:FixedStepMaster on the system), both
+from the same step.
 """
 import os
 import tempfile
@@ -22,7 +31,8 @@ from .fmi import UNITS
 NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
       "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
       "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
-      "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations"}
+      "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations",
+      "oms": "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"}
 SSD_NAME = "SystemStructure.ssd"
 DEFAULT_SET = "example1-case1"
 # The controller FMUs the package carries; the SSD runs the native one (no Python needed),
@@ -48,7 +58,18 @@ CONNECTIONS = [
     (("plant", "u_applied"), ("controller", "u_applied")),
     (("controller", "u"), ("plant", "u")),
 ]
-SSV_TYPES = {"real": "Real", "enum": "String", "bool": "Boolean"}
+SSV_TYPES = {"real": "Real", "enum": "Integer", "bool": "Boolean"}
+
+
+def ssv_name(parameter_set, component):
+    """The file of one component's part of a parameter set."""
+    return f"{parameter_set}.{component}.ssv"
+
+
+def _split_ssv_name(file_name):
+    """(set, component) of an SSV file name made by ssv_name, or None."""
+    parts = file_name[:-len(".ssv")].rsplit(".", 1)
+    return (parts[0], parts[1]) if len(parts) == 2 and parts[1] in COMPONENTS else None
 
 
 class SspError(ValueError):
@@ -67,23 +88,31 @@ def _text(value):
     return repr(float(value)) if isinstance(value, (int, float)) else str(value)
 
 
-def ssv_document(name, values):
-    """The SSV of one parameter set: every non-simulation row of the table."""
+def ssv_document(name, values, component):
+    """The SSV of one component's part of a parameter set: the table rows it has."""
+    rows = COMPONENTS[component][1]
     root = ET.Element("ssv:ParameterSet", {"xmlns:ssv": NS["ssv"], "xmlns:ssc": NS["ssc"],
                                            "version": "1.0", "name": name})
     params = ET.SubElement(root, "ssv:Parameters")
-    for p in parameters.TABLE:
-        if p.component == "simulation":
-            continue
+    for p in rows:
         node = ET.SubElement(params, "ssv:Parameter", name=p.name)
-        attrs = {"value": _text(values[p.name])}
+        if p.kind == "enum":
+            node.set("description", values[p.name])
+            attrs = {"value": str(p.item_value(values[p.name]))}
+        else:
+            attrs = {"value": _text(values[p.name])}
         if p.kind == "real" and p.unit:
             attrs["unit"] = p.unit
         ET.SubElement(node, "ssv:" + SSV_TYPES[p.kind], attrs)
-    used = sorted({p.unit for p in parameters.TABLE if p.kind == "real" and p.unit
-                   and p.component != "simulation"})
-    _units(root, used, "ssv:Units")
+    used = sorted({p.unit for p in rows if p.kind == "real" and p.unit})
+    if used:
+        _units(root, used, "ssv:Units")
     return '<?xml version="1.0" encoding="UTF-8"?>\n' + _indent(root) + "\n"
+
+
+def ssv_documents(name, values):
+    """{file name: text} of a whole parameter set, one SSV per component."""
+    return {ssv_name(name, comp): ssv_document(name, values, comp) for comp in COMPONENTS}
 
 
 def _units(parent, names, tag):
@@ -96,7 +125,8 @@ def _units(parent, names, tag):
 def ssd_document(parameter_set=DEFAULT_SET, step=1e-3, stop=10.0):
     root = ET.Element("ssd:SystemStructureDescription", {
         "xmlns:ssd": NS["ssd"], "xmlns:ssc": NS["ssc"], "xmlns:ssv": NS["ssv"],
-        "xmlns:osp": NS["osp"], "version": "1.0", "name": "ClosedLoop"})
+        "xmlns:osp": NS["osp"], "xmlns:oms": NS["oms"], "version": "1.0",
+        "name": "ClosedLoop"})
     system = ET.SubElement(root, "ssd:System", name="ClosedLoop", description=(
         "Chen & Krasnov (2025), section 4: the fixed-time sliding-mode controller with its "
         "disturbance observer on the single-link manipulator, tracking a reference"))
@@ -114,11 +144,17 @@ def ssd_document(parameter_set=DEFAULT_SET, step=1e-3, stop=10.0):
                 ET.SubElement(k, "ssc:Real", unit=unit)
                 used.add(unit)
         binds = ET.SubElement(c, "ssd:ParameterBindings")
-        ET.SubElement(binds, "ssd:ParameterBinding", source=f"{parameter_set}.ssv")
+        ET.SubElement(binds, "ssd:ParameterBinding", source=ssv_name(parameter_set, comp))
     cons = ET.SubElement(system, "ssd:Connections")
     for (a, ac), (b, bc) in CONNECTIONS:
         ET.SubElement(cons, "ssd:Connection", startElement=a, startConnector=ac,
                       endElement=b, endConnector=bc)
+    # OMSimulator creates the system only with its master and step given here.
+    oms = ET.SubElement(ET.SubElement(ET.SubElement(system, "ssd:Annotations"),
+                                      "ssc:Annotation", type="org.openmodelica"),
+                        "oms:Annotations")
+    ET.SubElement(ET.SubElement(oms, "oms:SimulationInformation"), "oms:FixedStepMaster",
+                  description="oms-ma", stepSize=repr(step))
     _units(root, sorted(used), "ssd:Units")
     exp = ET.SubElement(root, "ssd:DefaultExperiment", startTime="0.0", stopTime=repr(stop))
     ann = ET.SubElement(ET.SubElement(exp, "ssd:Annotations"), "ssc:Annotation",
@@ -134,7 +170,7 @@ def sources():
     """{file name: text} of ssp/: the SSD and one SSV per scenario."""
     files = {SSD_NAME: ssd_document()}
     for name in scenarios.SCENARIOS:
-        files[f"{name}.ssv"] = ssv_document(name, scenarios.values(name))
+        files.update(ssv_documents(name, scenarios.values(name)))
     return files
 
 
@@ -173,6 +209,75 @@ def use_controller(system, which):
     return system
 
 
+RUN_SET = "fxsmc-run"
+
+
+_INTEGER_COPIES = {}     # FMU path -> its copy with Enumerations declared as Integers
+
+
+def integer_copy(fmu):
+    """A copy of `fmu` (made once per process) whose modelDescription.xml declares each
+    Enumeration variable as an Integer with the same value reference and start: libcosim
+    0.10 ignores FMI 2.0 Enumeration variables ("variable type not supported"), so it could
+    not set the law. Nothing else changes: an Enumeration is read and set through
+    fmi2GetInteger/fmi2SetInteger, which is what libcosim then calls; the binary, the GUID
+    and every other variable are the FMU's own."""
+    import re
+    key = str(fmu)
+    if key not in _INTEGER_COPIES:
+        out = Path(tempfile.mkdtemp(prefix="fxsmc-integer-")) / Path(fmu).name
+        with zipfile.ZipFile(fmu) as src, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as z:
+            for info in src.infolist():
+                data = src.read(info)
+                if info.filename == "modelDescription.xml":
+                    data = re.sub(rb'<Enumeration declaredType="[^"]*" start="([0-9]+)"\s*/>',
+                                  rb'<Integer start="\1"/>', data)
+                z.writestr(info, data)
+        _INTEGER_COPIES[key] = out
+    return _INTEGER_COPIES[key]
+
+
+def write_run_folder(system, directory, values, wire_u_applied=True, controller_fmu=None,
+                     integer_enumerations=False):
+    """An SSP folder in `directory` that runs `values` in another tool (libcosim,
+    OMSimulator): resources/ linked, the values as RUN_SET's SSVs, and a copy of the SSD
+    bound to them, with the step of `values` for both masters, (optionally) without the
+    u_applied connection and with another controller FMU of the package.
+    integer_enumerations: the FMUs as `integer_copy` makes them (for libcosim)."""
+    directory = Path(directory)
+    for prefix, uri in NS.items():
+        ET.register_namespace(prefix, uri)      # libcosim reads the prefixes literally
+    if integer_enumerations:
+        (directory / "resources").mkdir()
+        for fmu in (system.root / "resources").glob("*.fmu"):
+            (directory / "resources" / fmu.name).symlink_to(integer_copy(fmu))
+    else:
+        (directory / "resources").symlink_to(system.root / "resources",
+                                             target_is_directory=True)
+    for name, text in ssv_documents(RUN_SET, values).items():
+        (directory / name).write_text(text)
+    tree = ET.parse(system.root / SSD_NAME)
+    root = tree.getroot()
+    step = repr(float(values["step"]))
+    for c in root.iterfind("ssd:System/ssd:Elements/ssd:Component", NS):
+        for b in c.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", NS):
+            b.set("source", ssv_name(RUN_SET, c.get("name")))
+        if controller_fmu and c.get("name") == "controller":
+            use_controller(system, controller_fmu)          # checks that the file is there
+            c.set("source", f"resources/{CONTROLLER_FMUS[controller_fmu]}")
+    for a in root.iter(f"{{{NS['osp']}}}FixedStepAlgorithm"):
+        a.set("baseStepSize", step)
+    for a in root.iter(f"{{{NS['oms']}}}FixedStepMaster"):
+        a.set("stepSize", step)
+    if not wire_u_applied:
+        conns = root.find("ssd:System/ssd:Connections", NS)
+        for k in list(conns):
+            if (k.get("endElement"), k.get("endConnector")) == ("controller", "u_applied"):
+                conns.remove(k)
+    tree.write(directory / SSD_NAME, encoding="UTF-8", xml_declaration=True)
+    return directory / SSD_NAME
+
+
 # -- reading -------------------------------------------------------------------------------
 @dataclass
 class Component:
@@ -191,7 +296,7 @@ class System:
     start: float
     stop: float
     step: float
-    parameter_sets: dict                            # set name -> SSV file name
+    parameter_sets: dict                            # set name -> {component: SSV file}
 
 
 def _parse(path, what, label):
@@ -288,7 +393,12 @@ def load(path):
     step = float(fixed.get("baseStepSize")) if fixed is not None else 1e-3
     sets = {}
     for f in sorted(root.glob("*.ssv")):
-        sets[_parse(f, "SSV", _label(path, f.name)).get("name", f.stem)] = f.name
+        split = _split_ssv_name(f.name)
+        if split is None:
+            raise SspError(f"{_label(path, f.name)}: not named <set>.<component>.ssv with "
+                           "a component of " + SSD_NAME)
+        doc = _parse(f, "SSV", _label(path, f.name))
+        sets.setdefault(doc.get("name", split[0]), {})[split[1]] = f.name
     return System(Path(path), root, comps, connections, start, stop, step, sets)
 
 
@@ -296,35 +406,54 @@ def read_set(system, name=None):
     """Parameter values {name: value} of the set `name` (default: the one the SSD binds),
     checked against the components' variables and the table's ranges."""
     if name is None:
-        bound = {c.binding for c in system.components.values() if c.binding}
-        if len(bound) != 1:
-            raise SspError(f"{_label(system.source, SSD_NAME)}: the components bind "
-                           f"{len(bound)} different SSVs; name a parameter set")
-        file = bound.pop()
+        files = {c.name: c.binding for c in system.components.values() if c.binding}
     elif name in system.parameter_sets:
-        file = system.parameter_sets[name]
+        files = system.parameter_sets[name]
     else:
         raise SspError(f"{system.source}: no parameter set '{name}' (one of: "
                        + ", ".join(system.parameter_sets) + ")")
+    values = {}
+    for comp, file in files.items():
+        values.update(_read_ssv(system, system.components[comp], file))
+    return values
+
+
+def _read_ssv(system, component, file):
+    """{name: value} of one component's SSV, each name one the component has, each value of
+    its row's SSV type and in its range."""
     path = _label(system.source, file)
     doc = _parse(system.root / file, "SSV", path)
     if not _tag(doc, "ssv", "ParameterSet"):
         raise SspError(f"{path}: root element is not ssv:ParameterSet")
-    known = {}
-    for c in system.components.values():
-        known.update({v: t for v, (caus, t) in c.variables.items()
-                      if caus in ("parameter", "input")})
     values = {}
     for p in doc.iterfind("ssv:Parameters/ssv:Parameter", NS):
         pname = p.get("name")
         if len(p) != 1:
             raise SspError(f"{path}: ssv:Parameter '{pname}': expected one typed value")
-        if pname not in known:
-            raise SspError(f"{path}: ssv:Parameter '{pname}': no component of "
-                           f"{SSD_NAME} has a parameter or input of that name")
+        if component.variables.get(pname, (None,))[0] not in ("parameter", "input"):
+            raise SspError(f"{path}: ssv:Parameter '{pname}': component '{component.name}' "
+                           "has no parameter or input of that name")
+        try:
+            row = parameters.lookup(pname)
+        except parameters.ParameterError as exc:
+            raise SspError(f"{path}: ssv:Parameter '{pname}': {exc}") from None
+        want = "ssv:" + SSV_TYPES[row.kind]
+        got = p[0].tag.replace("{%s}" % NS["ssv"], "ssv:")
         text = p[0].get("value")
         try:
-            values[pname] = parameters.lookup(pname).parse(text)
+            if got != want:
+                raise parameters.ParameterError(
+                    f"{got} given, {want} expected"
+                    + (f" ({row.valid_items})" if row.kind == "enum" else ""))
+            if row.kind == "enum":
+                try:
+                    number = int(text)
+                except (TypeError, ValueError):
+                    raise parameters.ParameterError(
+                        f"{pname} = {text!r}: must be {row.valid_items}") from None
+                values[pname] = row.item_choice(number)
+            else:
+                values[pname] = row.parse(text)
         except parameters.ParameterError as exc:
             raise SspError(f"{path}: ssv:Parameter '{pname}': {exc}") from None
     return values

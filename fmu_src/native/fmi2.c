@@ -180,47 +180,51 @@ fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
     return fmi2OK;
 }
 
+/* No String variables: any value reference is wrong, none is fine. */
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                          fmi2String value[])
 {
-    size_t i;
     BEGIN("fmi2GetString", MASK_GET);
     CHECK_ARRAYS("fmi2GetString");
-    for (i = 0; i < nvr; i++)
-        if (fx_get_string(inst, "fmi2GetString", vr[i], &value[i]) != FX_OK)
-            return fmi2Error;
-    return fmi2OK;
+    return nvr == 0 ? fmi2OK : (fmi2Status)fx_wrong_type(inst, "fmi2GetString", vr[0],
+                                                         "String");
 }
 
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                          const fmi2String value[])
 {
-    size_t i;
     BEGIN("fmi2SetString", MASK_SET);
     CHECK_ARRAYS("fmi2SetString");
-    for (i = 0; i < nvr; i++)
-        if (fx_set_string(inst, "fmi2SetString", vr[i], value[i]) != FX_OK)
-            return fmi2Error;
-    return fmi2OK;
+    return nvr == 0 ? fmi2OK : (fmi2Status)fx_wrong_type(inst, "fmi2SetString", vr[0],
+                                                         "String");
 }
 
-/* No Integer variables: any value reference is wrong, none is fine. */
+/* The Enumeration variables (the law 'controller'). */
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                           fmi2Integer value[])
 {
+    size_t i;
+    long long x;
     BEGIN("fmi2GetInteger", MASK_GET);
     CHECK_ARRAYS("fmi2GetInteger");
-    return nvr == 0 ? fmi2OK : (fmi2Status)fx_wrong_type(inst, "fmi2GetInteger", vr[0],
-                                                         "Integer");
+    for (i = 0; i < nvr; i++) {
+        if (fx_get_integer(inst, "fmi2GetInteger", vr[i], &x) != FX_OK)
+            return fmi2Error;
+        value[i] = (fmi2Integer)x;
+    }
+    return fmi2OK;
 }
 
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                           const fmi2Integer value[])
 {
+    size_t i;
     BEGIN("fmi2SetInteger", MASK_SET);
     CHECK_ARRAYS("fmi2SetInteger");
-    return nvr == 0 ? fmi2OK : (fmi2Status)fx_wrong_type(inst, "fmi2SetInteger", vr[0],
-                                                         "Integer");
+    for (i = 0; i < nvr; i++)
+        if (fx_set_integer(inst, "fmi2SetInteger", vr[i], value[i]) != FX_OK)
+            return fmi2Error;
+    return fmi2OK;
 }
 
 /* -- FMU states ------------------------------------------------------------------------------- */

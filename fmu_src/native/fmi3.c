@@ -1,7 +1,7 @@
 /* fmi3.c: the FMI 3.0 co-simulation front of FixedTimeSMC: the fmi3 functions, which
    states allow each (FMI 3.0, 4.2), and the translation to the shared glue (fmu.c). The FMU
    has no Event Mode, no clocks, no intermediate update and only scalar Float64, Boolean and
-   String variables; every other function logs "not supported" and returns fmi3Error. */
+   Enumeration (Int64) variables; every other function logs "not supported" and returns fmi3Error. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -231,26 +231,30 @@ fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueReference valueR
     return fmi3OK;
 }
 
-fmi3Status fmi3GetString(fmi3Instance instance, const fmi3ValueReference valueReferences[],
-                         size_t nValueReferences, fmi3String values[], size_t nValues)
+/* The Enumeration variables (the law 'controller'). */
+fmi3Status fmi3GetInt64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                        size_t nValueReferences, fmi3Int64 values[], size_t nValues)
 {
     size_t i;
-    BEGIN("fmi3GetString", MASK_GET);
-    CHECK_ARRAYS("fmi3GetString");
-    for (i = 0; i < nValueReferences; i++)
-        if (fx_get_string(inst, "fmi3GetString", valueReferences[i], &values[i]) != FX_OK)
+    long long x;
+    BEGIN("fmi3GetInt64", MASK_GET);
+    CHECK_ARRAYS("fmi3GetInt64");
+    for (i = 0; i < nValueReferences; i++) {
+        if (fx_get_integer(inst, "fmi3GetInt64", valueReferences[i], &x) != FX_OK)
             return fmi3Error;
+        values[i] = (fmi3Int64)x;
+    }
     return fmi3OK;
 }
 
-fmi3Status fmi3SetString(fmi3Instance instance, const fmi3ValueReference valueReferences[],
-                         size_t nValueReferences, const fmi3String values[], size_t nValues)
+fmi3Status fmi3SetInt64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                        size_t nValueReferences, const fmi3Int64 values[], size_t nValues)
 {
     size_t i;
-    BEGIN("fmi3SetString", MASK_SET);
-    CHECK_ARRAYS("fmi3SetString");
+    BEGIN("fmi3SetInt64", MASK_SET);
+    CHECK_ARRAYS("fmi3SetInt64");
     for (i = 0; i < nValueReferences; i++)
-        if (fx_set_string(inst, "fmi3SetString", valueReferences[i], values[i]) != FX_OK)
+        if (fx_set_integer(inst, "fmi3SetInt64", valueReferences[i], values[i]) != FX_OK)
             return fmi3Error;
     return fmi3OK;
 }
@@ -285,7 +289,7 @@ GETTER(Int16, fmi3Int16)
 GETTER(UInt16, fmi3UInt16)
 GETTER(Int32, fmi3Int32)
 GETTER(UInt32, fmi3UInt32)
-GETTER(Int64, fmi3Int64)
+GETTER(String, fmi3String)
 GETTER(UInt64, fmi3UInt64)
 SETTER(Float32, fmi3Float32)
 SETTER(Int8, fmi3Int8)
@@ -294,7 +298,7 @@ SETTER(Int16, fmi3Int16)
 SETTER(UInt16, fmi3UInt16)
 SETTER(Int32, fmi3Int32)
 SETTER(UInt32, fmi3UInt32)
-SETTER(Int64, fmi3Int64)
+SETTER(String, fmi3String)
 SETTER(UInt64, fmi3UInt64)
 
 fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[],

@@ -300,26 +300,26 @@ FxStatus fx_set_boolean(FxInstance *inst, const char *fn, unsigned vr, int value
     return FX_OK;
 }
 
-FxStatus fx_get_string(FxInstance *inst, const char *fn, unsigned vr, const char **value)
+FxStatus fx_get_integer(FxInstance *inst, const char *fn, unsigned vr, long long *value)
 {
-    if (lookup(inst, vr, FX_STRING) == NULL)
-        return fx_wrong_type(inst, fn, vr, "String");
-    *value = inst->s.model.controller;
+    if (lookup(inst, vr, FX_ENUMERATION) == NULL)
+        return fx_wrong_type(inst, fn, vr, inst->fmi_version == 2 ? "Integer" : "Int64");
+    *value = (long long)inst->s.model.v[vr];
     return FX_OK;
 }
 
-FxStatus fx_set_string(FxInstance *inst, const char *fn, unsigned vr, const char *value)
+/* Any value is stored (as a double: exact for every int); one outside the items is
+   reported with the valid items when initialization ends, like a bad Real. */
+FxStatus fx_set_integer(FxInstance *inst, const char *fn, unsigned vr, long long value)
 {
-    const FxVariable *var = lookup(inst, vr, FX_STRING);
+    const FxVariable *var = lookup(inst, vr, FX_ENUMERATION);
     if (var == NULL)
-        return fx_wrong_type(inst, fn, vr, "String");
-    if (value == NULL)
-        return fx_fail(inst, "%s: the value of %s is NULL", fn, var->name);
+        return fx_wrong_type(inst, fn, vr, inst->fmi_version == 2 ? "Integer" : "Int64");
     if (may_set(inst, fn, var) != FX_OK)
         return FX_ERROR;
-    inst->message[0] = '\0';
-    if (fx_model_set_string(&inst->s.model, vr, value, inst->message, sizeof inst->message))
-        return fail_with_message(inst);
+    if (value < -2147483647LL - 1 || value > 2147483647LL)    /* far outside any item */
+        value = 0;
+    fx_model_set_real(&inst->s.model, vr, (double)value);
     return FX_OK;
 }
 

@@ -79,8 +79,9 @@ FxStatus fx_get_real(FxInstance *inst, const char *fn, unsigned vr, double *valu
 FxStatus fx_set_real(FxInstance *inst, const char *fn, unsigned vr, double value);
 FxStatus fx_get_boolean(FxInstance *inst, const char *fn, unsigned vr, int *value);
 FxStatus fx_set_boolean(FxInstance *inst, const char *fn, unsigned vr, int value);
-FxStatus fx_get_string(FxInstance *inst, const char *fn, unsigned vr, const char **value);
-FxStatus fx_set_string(FxInstance *inst, const char *fn, unsigned vr, const char *value);
+/* Enumerations, through fmi2Get/SetInteger and fmi3Get/SetInt64. */
+FxStatus fx_get_integer(FxInstance *inst, const char *fn, unsigned vr, long long *value);
+FxStatus fx_set_integer(FxInstance *inst, const char *fn, unsigned vr, long long value);
 /* A value reference that is not of the type the function handles. */
 FxStatus fx_wrong_type(FxInstance *inst, const char *fn, unsigned vr, const char *type);
 

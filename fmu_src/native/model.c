@@ -11,8 +11,6 @@
 
 const FxVariable fx_variables[FX_N_VARIABLES] = FX_VARIABLE_TABLE;
 
-static const char *const controller_names[FX_N_CONTROLLERS] = FX_CONTROLLER_NAMES;
-
 /* -- libm as CPython calls it ----------------------------------------------------------------
    math.sin, math.cos and float ** float call the C library's sin, cos and pow. Calling them
    through these read-only volatile pointers keeps a compiler from folding sin(2.0) at compile
@@ -118,26 +116,6 @@ void fx_py_repr(char *buf, size_t size, double x)
         *o = '\0';
     }
     snprintf(buf, size, "%s", out);
-}
-
-/* repr(str) for the controller's name: quotes and escapes as Python writes them. */
-static void py_repr_string(char *buf, size_t size, const char *s)
-{
-    char quote = (strchr(s, '\'') && !strchr(s, '"')) ? '"' : '\'';
-    size_t n = 0;
-    const unsigned char *c;
-    if (size < 8) { if (size) buf[0] = '\0'; return; }
-    buf[n++] = quote;
-    for (c = (const unsigned char *)s; *c && n + 6 < size; c++) {
-        if (*c == '\\' || *c == (unsigned char)quote) { buf[n++] = '\\'; buf[n++] = (char)*c; }
-        else if (*c == '\n') { buf[n++] = '\\'; buf[n++] = 'n'; }
-        else if (*c == '\r') { buf[n++] = '\\'; buf[n++] = 'r'; }
-        else if (*c == '\t') { buf[n++] = '\\'; buf[n++] = 't'; }
-        else if (*c < 0x20 || *c == 0x7f) n += (size_t)sprintf(buf + n, "\\x%02x", *c);
-        else buf[n++] = (char)*c;
-    }
-    buf[n++] = quote;
-    buf[n] = '\0';
 }
 
 /* -- fxsmc.functions: Xi (3.1), Phi (3.15), sig ----------------------------------------------- */
@@ -354,13 +332,12 @@ static double law_eval(const FxLaw *law, double e1, double e2, double qdd_ref, d
     }
 }
 
-static int controller_index(const char *name)
+/* The law of the enumeration value of 'controller' (1..N), or -1. */
+static int controller_index(double value)
 {
-    int i;
-    for (i = 0; i < FX_N_CONTROLLERS; i++)
-        if (strcmp(name, controller_names[i]) == 0)
-            return i;
-    return -1;
+    if (!(value >= 1.0 && value <= FX_N_CONTROLLERS) || value != (double)(int)value)
+        return -1;
+    return (int)value - 1;
 }
 
 /* The C1 replacement's ka, kb overflow for tiny xi (Python raises OverflowError there). */
@@ -384,7 +361,7 @@ static int make_law(FxModel *m, char *msg, size_t size)
     const double *v = m->v;
     FxLaw *law = &m->law;
     int pe = PY_OK;
-    law->kind = controller_index(m->controller);
+    law->kind = controller_index(v[VR_controller]);
     switch (law->kind) {
     case FX_LAW_PROPOSED:
     case FX_LAW_PROPOSED_AS_PRINTED:
@@ -505,15 +482,15 @@ static int check_parameters(const FxModel *m, char *msg, size_t size)
 {
     unsigned vr;
     int bad = 0;
-    char value[2 * FX_STRING_SIZE + 8];
+    char value[40];
     for (vr = 0; vr < FX_N_VARIABLES; vr++) {
         const FxVariable *var = &fx_variables[vr];
         if (var->causality != FX_PARAMETER)
             continue;
         if (var->type == FX_REAL && !range_contains(&var->range, m->v[vr]))
             fx_py_repr(value, sizeof value, m->v[vr]);
-        else if (var->type == FX_STRING && controller_index(m->controller) < 0)
-            py_repr_string(value, sizeof value, m->controller);
+        else if (var->type == FX_ENUMERATION && controller_index(m->v[vr]) < 0)
+            snprintf(value, sizeof value, "%d", (int)m->v[vr]);
         else
             continue;                   /* valid; Booleans always are */
         append(msg, size, "%s%s = %s: must be %s", bad ? "; " : "invalid parameter: ",
@@ -540,12 +517,10 @@ void fx_model_reset(FxModel *m)
     memset(m, 0, sizeof *m);            /* also the padding, so that FMU states compare */
     for (vr = 0; vr < FX_N_VARIABLES; vr++) {
         const FxVariable *var = &fx_variables[vr];
-        if (var->type == FX_REAL)
+        if (var->type == FX_REAL || var->type == FX_ENUMERATION)
             m->v[vr] = var->start;
         else if (var->type == FX_BOOLEAN && vr == VR_observer)
             m->observer = var->start != 0.0;
-        else if (var->type == FX_STRING && vr == VR_controller)
-            strcpy(m->controller, var->start_string);
     }
 }
 
@@ -553,21 +528,6 @@ void fx_model_set_boolean(FxModel *m, unsigned vr, int value)
 {
     if (vr == VR_observer)
         m->observer = value != 0;
-}
-
-int fx_model_set_string(FxModel *m, unsigned vr, const char *value, char *msg, size_t size)
-{
-    char shown[2 * FX_STRING_SIZE + 8];
-    if (vr != VR_controller)
-        return 0;
-    if (strlen(value) >= FX_STRING_SIZE) {   /* longer than any name: invalid right away */
-        py_repr_string(shown, sizeof shown, value);
-        append(msg, size, "invalid parameter: controller = %s: must be %s", shown,
-               fx_variables[VR_controller].valid);
-        return -1;
-    }
-    strcpy(m->controller, value);
-    return 0;
 }
 
 /* FixedTimeSMC.exit_initialization_mode: table_values, then SampledController(values). */
@@ -647,8 +607,6 @@ int fx_model_step(FxModel *m, double t, char *msg, size_t size)
 
 int fx_model_valid(const FxModel *m)
 {
-    if (memchr(m->controller, '\0', sizeof m->controller) == NULL)
-        return 0;
     if (m->initialized && (m->law.kind < 0 || m->law.kind >= FX_N_CONTROLLERS))
         return 0;
     return 1;

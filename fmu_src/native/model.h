@@ -14,7 +14,8 @@
 
 #include <stddef.h>
 
-typedef enum { FX_REAL, FX_BOOLEAN, FX_STRING } FxType;
+/* FX_ENUMERATION: an FMI Enumeration (items 1..N), read and set as Integer / Int64. */
+typedef enum { FX_REAL, FX_BOOLEAN, FX_ENUMERATION } FxType;
 typedef enum { FX_PARAMETER, FX_INPUT, FX_OUTPUT, FX_INDEPENDENT } FxCausality;
 typedef enum { FX_FIXED, FX_TUNABLE, FX_CONTINUOUS } FxVariability;
 
@@ -34,9 +35,8 @@ typedef struct {
     FxType type;
     FxCausality causality;
     FxVariability variability;
-    double start;              /* Real and Boolean (0/1) start value */
-    const char *start_string;  /* String start value */
-    FxRange range;             /* Real parameters */
+    double start;              /* Real, Boolean (0/1) and Enumeration start value */
+    FxRange range;             /* Real parameters; Enumerations: [1, N] */
     const char *valid;         /* Parameter.valid, for messages: "in (0, 1)" */
 } FxVariable;
 
@@ -45,7 +45,8 @@ typedef struct {
 /* Indexed by value reference. */
 extern const FxVariable fx_variables[FX_N_VARIABLES];
 
-/* The order of fxsmc.parameters.CONTROLLERS (fxsmc.native checks it). */
+/* The order of fxsmc.parameters.CONTROLLERS (fxsmc.native checks it): the enumeration value
+   of 'controller' minus 1. */
 typedef enum {
     FX_LAW_PROPOSED,
     FX_LAW_PROPOSED_AS_PRINTED,
@@ -89,12 +90,9 @@ typedef struct {
     double t, xi, E, E_hat, E_dot, f, d_hat;
 } FxObserver;
 
-#define FX_STRING_SIZE 64           /* longest controller name + room */
-
 typedef struct {
-    double v[FX_N_VARIABLES];       /* Real variables by value reference */
+    double v[FX_N_VARIABLES];       /* Real and Enumeration variables by value reference */
     int observer;                   /* the Boolean parameter 'observer' */
-    char controller[FX_STRING_SIZE];/* the String parameter 'controller' */
     /* The SampledController made at exitInitializationMode (FixedTimeSMC.ctrl): */
     int initialized;                /* ctrl is not None */
     FxLaw law;
@@ -127,8 +125,6 @@ static inline void fx_model_set_real(FxModel *m, unsigned vr, double value)
     }
 }
 void fx_model_set_boolean(FxModel *m, unsigned vr, int value);
-/* 0, or -1 with a message when the string does not fit (it cannot be a valid name). */
-int fx_model_set_string(FxModel *m, unsigned vr, const char *value, char *msg, size_t size);
 
 /* exitInitializationMode: check every parameter, make the law and the observer.
    0, or -1 with the message the Python face gives ("invalid parameter: ..."). */

@@ -10,6 +10,7 @@ get of its outputs, through buffers allocated once.
 """
 import numpy as np
 
+from .. import parameters
 from ..simulate import COLUMNS, Diverged, SimulationError, steps
 
 ORDERS = ("gauss-seidel", "jacobi")
@@ -81,8 +82,11 @@ class Unit:
         """Start values by name, each with the setter of its FMI type."""
         for name, value in values.items():
             v = self.vars[name]
-            if v.type == "String":
-                self.call("setString", [v.valueReference], [value])
+            if v.type == "Enumeration":       # a choice by name, or an item value as is
+                item = (value if isinstance(value, int) and not isinstance(value, bool)
+                        else parameters.lookup(name).item_value(value))
+                self.call("setInt64" if self.fmi3 else "setInteger", [v.valueReference],
+                          [item])
             elif v.type == "Boolean":
                 self.call("setBoolean", [v.valueReference], [bool(value)])
             else:

@@ -4,45 +4,20 @@ here wrote, reading our SSD with its own parser.
 libcosim steps every FMU on the previous exchange's values (Jacobi order). Of the observers
 it offers (last-value, buffered time series, CSV files to a folder) we record the trace with
 the buffered time-series observer. Parameter values reach it the SSP way: we write them as
-an SSV bound by a copy of the SSD (libcosim's C API takes no parameter-set name).
+one SSV per component bound by a copy of the SSD (ssp.write_run_folder; libcosim's C API
+takes no parameter-set name). libcosim 0.10 ignores FMI 2.0 Enumeration variables, so it
+runs copies of the FMUs that declare them as Integers (ssp.integer_copy): the law and the
+other choices reach it as the SSVs' ssv:Integer values.
 """
 import math
 import tempfile
 from pathlib import Path
-from xml.etree import ElementTree as ET
 
 import numpy as np
 
 from .. import ssp
 from ..simulate import COLUMNS, SimulationError, steps
 from .fmpy_master import SAMPLED_AFTER_STEP, TRACE
-
-RUN_SET = "fxsmc-run"
-
-
-def _ssd_copy(system, directory, step, wire_u_applied, controller_fmu=None):
-    """The SSD, rebound to our SSV, with our step, (optionally) without u_applied and with
-    another controller FMU of the package."""
-    for prefix, uri in ssp.NS.items():
-        ET.register_namespace(prefix, uri)      # libcosim reads the prefixes literally
-    tree = ET.parse(system.root / ssp.SSD_NAME)
-    root = tree.getroot()
-    for b in root.iter(f"{{{ssp.NS['ssd']}}}ParameterBinding"):
-        b.set("source", f"{RUN_SET}.ssv")
-    for a in root.iter(f"{{{ssp.NS['osp']}}}FixedStepAlgorithm"):
-        a.set("baseStepSize", repr(step))
-    if controller_fmu:
-        ssp.use_controller(system, controller_fmu)          # checks that the file is there
-        for c in root.iterfind("ssd:System/ssd:Elements/ssd:Component", ssp.NS):
-            if c.get("name") == "controller":
-                c.set("source", f"resources/{ssp.CONTROLLER_FMUS[controller_fmu]}")
-    if not wire_u_applied:
-        conns = root.find("ssd:System/ssd:Connections", ssp.NS)
-        for k in list(conns):
-            if (k.get("endElement"), k.get("endConnector")) == ("controller", "u_applied"):
-                conns.remove(k)
-    tree.write(directory / ssp.SSD_NAME, encoding="UTF-8", xml_declaration=True)
-
 
 def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=None):
     from libcosimpy.CosimEnums import CosimVariableType
@@ -51,8 +26,6 @@ def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=Non
     from libcosimpy.CosimObserver import CosimObserver
     from libcosimpy._internal import get_last_error_message
 
-    # Names a component does not have are ignored, as SSP says; libcosim warns about
-    # each of them, which is noise here.
     log_output_level(CosimLogLevel.ERROR)
     system = ssp.load(ssp_path)
     h, n = values["step"], steps(values)
@@ -62,10 +35,9 @@ def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=Non
                               "(libcosim's clock)")
     with tempfile.TemporaryDirectory(prefix="fxsmc-libcosim-") as tmp:
         tmp = Path(tmp)
-        (tmp / "resources").symlink_to(system.root / "resources", target_is_directory=True)
-        (tmp / f"{RUN_SET}.ssv").write_text(ssp.ssv_document(RUN_SET, values))
-        _ssd_copy(system, tmp, h, wire_u_applied, controller_fmu)
-        execution = CosimExecution.from_ssp_file(str(tmp / ssp.SSD_NAME), step_size=step_ns)
+        ssd = ssp.write_run_folder(system, tmp, values, wire_u_applied, controller_fmu,
+                                   integer_enumerations=True)
+        execution = CosimExecution.from_ssp_file(str(ssd), step_size=step_ns)
         observer = CosimObserver.create_time_series(buffer_size=n + 8)
         execution.add_observer(observer)
         index = {s.name.decode(): s.index for s in execution.slave_infos()}
