@@ -67,15 +67,19 @@ def cmd_simulate(args):
         raise UsageError("give either --scenario NAME or --ssp PATH")
     if args.parameter_set and not args.ssp:
         raise UsageError("--parameter-set goes with --ssp")
-    order = args.order or ("jacobi" if args.engine == "libcosim" else "gauss-seidel")
+    jacobi_only = ("libcosim", "omsimulator")
+    order = args.order or ("jacobi" if args.engine in jacobi_only else "gauss-seidel")
     if args.engine == "inprocess" and order != "gauss-seidel":
-        raise UsageError("--order jacobi needs an FMU engine (--engine fmpy or libcosim)")
-    if args.engine == "libcosim" and order != "jacobi":
-        raise UsageError("libcosim steps in Jacobi order only")
+        raise UsageError("--order jacobi needs an FMU engine (--engine fmpy, libcosim or "
+                         "omsimulator)")
+    if args.engine in jacobi_only and order != "jacobi":
+        raise UsageError(f"{args.engine} steps in Jacobi order only")
     if args.controller_fmu and args.engine == "inprocess":
-        raise UsageError("--controller-fmu needs an FMU engine (--engine fmpy or libcosim)")
-    if args.controller_fmu == "fmi3" and args.engine == "libcosim":
-        raise UsageError("libcosim runs FMI 2.0 FMUs only (--controller-fmu python|native)")
+        raise UsageError("--controller-fmu needs an FMU engine (--engine fmpy, libcosim or "
+                         "omsimulator)")
+    if args.controller_fmu == "fmi3" and args.engine in jacobi_only:
+        raise UsageError(f"{args.engine} runs FMI 2.0 FMUs only (--controller-fmu "
+                         "python|native)")
     if args.ssp and not os.path.exists(args.ssp):
         raise UsageError(f"--ssp {args.ssp}: no such file")
     values = _values(args)
@@ -149,22 +153,39 @@ def cmd_validate(args):
     from . import validate
     for opt in ("abs_tol", "rel_tol", "time_tol"):
         x = getattr(args, opt)
-        if not (x >= 0 and x < float("inf")):
+        if x is not None and not (x >= 0 and x < float("inf")):
             raise UsageError(f"--{opt.replace('_', '-')} {x!r}: must be finite and >= 0")
     signals = [s.strip() for s in args.signals.split(",")] if args.signals else None
+    given = [o for o in ("abs_tol", "rel_tol", "time_tol") if getattr(args, o) is not None]
+    if args.tolerances and given:
+        raise UsageError("--tolerances replaces --abs-tol, --rel-tol and --time-tol")
     try:
-        rows = validate.compare(args.result, args.reference, signals, args.abs_tol,
-                                args.rel_tol, args.time_tol)
+        if args.tolerances:
+            tolerances = validate.load_tolerances(args.tolerances)
+            rows = validate.compare_each(args.result, args.reference, tolerances, signals)
+        else:
+            t = validate.Tolerance(*(getattr(args, o) if getattr(args, o) is not None
+                                     else getattr(validate.Tolerance, o.split("_")[0])
+                                     for o in ("abs_tol", "rel_tol", "time_tol")))
+            tolerances = None
+            rows = validate.compare(args.result, args.reference, signals, t.abs, t.rel,
+                                    t.time)
     except validate.InputError as exc:
         raise UsageError(str(exc)) from None
     plots = args.plots or os.path.dirname(os.path.abspath(args.result))
     stem = os.path.splitext(os.path.basename(args.result))[0]
-    print(f"{args.result} against {args.reference}: abs-tol {args.abs_tol:g}, rel-tol "
-          f"{args.rel_tol:g}, time-tol {args.time_tol:g} s")
+    if tolerances:
+        print(f"{args.result} against {args.reference}: tolerances of {args.tolerances}")
+    else:
+        print(f"{args.result} against {args.reference}: abs-tol {t.abs:g}, rel-tol "
+              f"{t.rel:g}, time-tol {t.time:g} s")
     for r in rows:
         verdict = "pass" if r.passed else "FAIL"
         line = (f"  {r.name:10s} {verdict}  max |result - reference| {r.max_abs_dev:.3g} at "
                 f"t = {r.max_abs_dev_time:g} s")
+        if tolerances:
+            tol = tolerances[r.name]
+            line += f" (abs {tol.abs:g}, rel {tol.rel:g}, time {tol.time:g} s)"
         if not r.passed:
             os.makedirs(plots, exist_ok=True)
             png = os.path.join(plots, f"{stem}_{r.name}_tube.png")
@@ -283,14 +304,16 @@ def build_parser():
                    "(default: the one its SSD binds)")
     s.add_argument("--step", type=float, help="control period h [s] (default 1e-3)")
     s.add_argument("--stop", type=float, help="stop time [s] (default 10)")
-    s.add_argument("--engine", default="inprocess", choices=("inprocess", "fmpy", "libcosim"),
-                   help="what runs the loop: inprocess (the library), fmpy (our fmpy master) "
-                   "or libcosim, both over the SSP's FMUs (default build/out/ClosedLoop.ssp, "
-                   "built if needed); default inprocess")
+    s.add_argument("--engine", default="inprocess",
+                   choices=("inprocess", "fmpy", "libcosim", "omsimulator"),
+                   help="what runs the loop: inprocess (the library), fmpy (our fmpy master), "
+                   "libcosim or omsimulator (OpenModelica's OMSimulator, if installed), all "
+                   "three over the SSP's FMUs (default build/out/ClosedLoop.ssp, built if "
+                   "needed); default inprocess")
     s.add_argument("--order", choices=("gauss-seidel", "jacobi"),
                    help="FMU stepping order: gauss-seidel (the plant gets this step's u; "
                    "fmpy's default) or jacobi (every FMU steps on the previous exchange; "
-                   "libcosim's only order)")
+                   "libcosim's and OMSimulator's only order)")
     s.add_argument("--no-u-applied", action="store_true",
                    help="leave the controller's u_applied input unconnected (FMU engines)")
     s.add_argument("--controller-fmu", choices=("python", "native", "fmi3"),
@@ -330,12 +353,15 @@ def build_parser():
     s.add_argument("--reference", required=True, metavar="REF.csv")
     s.add_argument("--signals", metavar="A,B", help="signals to compare (default: every "
                    "column but time; then the headers must match)")
-    s.add_argument("--abs-tol", type=float, default=1e-6, metavar="X",
+    s.add_argument("--abs-tol", type=float, metavar="X",
                    help="absolute width of the tube (default 1e-6)")
-    s.add_argument("--rel-tol", type=float, default=1e-4, metavar="Y",
+    s.add_argument("--rel-tol", type=float, metavar="Y",
                    help="width relative to |reference| (default 1e-4)")
-    s.add_argument("--time-tol", type=float, default=0.0, metavar="T",
+    s.add_argument("--time-tol", type=float, metavar="T",
                    help="shift in time the tube tolerates, s (default 0)")
+    s.add_argument("--tolerances", metavar="FILE", help="per-signal tolerances (JSON, "
+                   "e.g. tests/reference/tolerances-jacobi.json) instead of the three "
+                   "above; compares the signals it names (or --signals)")
     s.add_argument("--plots", metavar="DIR", help="where the PNG of each failing signal "
                    "goes (default: RESULT's folder)")
     s.set_defaults(func=cmd_validate)

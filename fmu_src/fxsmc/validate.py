@@ -9,6 +9,8 @@ We check at the reference's own sample times, with the result interpolated linea
 a tight tolerance. fmpy's own function sizes its band from the signal's range instead and
 needs scipy, so it does not fit these explicit tolerances.
 """
+import json
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -98,6 +100,52 @@ def compare(result_path, reference_path, signals=None, abs_tol=1e-6, rel_tol=1e-
         out.append(SignalResult(s, bool(outside[i] == 0.0), float(outside[i]), float(t[i]),
                                 float(abs(y[j] - y_ref[j])), float(t[j]),
                                 (t, lower, upper, y_ref, y)))
+    return out
+
+
+@dataclass(frozen=True)
+class Tolerance:
+    abs: float = 1e-6
+    rel: float = 1e-4
+    time: float = 0.0
+
+
+def load_tolerances(path):
+    """{signal: Tolerance} of a tolerances file (JSON: {"signals": {name: {"abs": X, "rel":
+    Y, "time": T}}, "description": text}, a missing key meaning 0); InputError if it cannot
+    be read or a value is not finite and >= 0."""
+    try:
+        with open(path) as f:
+            doc = json.load(f)
+        signals = doc["signals"]
+        out = {}
+        for name, tol in signals.items():
+            unknown = set(tol) - {"abs", "rel", "time"}
+            if unknown:
+                raise ValueError(f"signal {name!r}: unknown keys {sorted(unknown)}")
+            t = Tolerance(*(float(tol.get(k, 0.0)) for k in ("abs", "rel", "time")))
+            for k, x in zip(("abs", "rel", "time"), (t.abs, t.rel, t.time)):
+                if not (math.isfinite(x) and x >= 0):
+                    raise ValueError(f"signal {name!r}: {k} = {x!r}: must be finite and >= 0")
+            out[name] = t
+    except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
+        raise InputError(f"{path}: not a tolerances file: {exc}") from None
+    if not out:
+        raise InputError(f"{path}: no signal")
+    return out
+
+
+def compare_each(result_path, reference_path, tolerances, signals=None):
+    """compare() with each signal's own Tolerance ({signal: Tolerance}); the signals are
+    `signals` or those of the tolerances."""
+    signals = list(tolerances) if signals is None else signals
+    missing = [s for s in signals if s not in tolerances]
+    if missing:
+        raise InputError(f"no tolerance for {', '.join(missing)} in the tolerances file")
+    out = []
+    for s in signals:
+        t = tolerances[s]
+        out += compare(result_path, reference_path, [s], t.abs, t.rel, t.time)
     return out
 
 

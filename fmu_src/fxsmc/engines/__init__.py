@@ -3,14 +3,15 @@
 inprocess: the library's own sampled-data loop (fxsmc.simulate), the reference.
 fmpy:      the SSP's FMUs in our scripted fmpy master (Gauss-Seidel or Jacobi order).
 libcosim:  the SSP run by the Open Simulation Platform's libcosim (Jacobi order).
+omsimulator: the SSP run by OpenModelica's OMSimulator (its fixed-step master oms-ma).
 The FMU engines take the SSP (default: build/out/ClosedLoop.ssp, built if needed) and give
 each component the parameter values whose names it has.
 """
-ENGINES = ("inprocess", "fmpy", "libcosim")
+ENGINES = ("inprocess", "fmpy", "libcosim", "omsimulator")
 
 
 def run(values, engine="inprocess", progress=None, order="gauss-seidel", wire_u_applied=True,
-        ssp=None, controller_fmu=None):
+        ssp=None, controller_fmu=None, log=None):
     """The trace of one run. FMU engines: `ssp` (default: the built one) and, to run another
     controller FMU than the SSD's (the native one), controller_fmu = python | native | fmi3."""
     if engine == "inprocess":
@@ -31,6 +32,12 @@ def run(values, engine="inprocess", progress=None, order="gauss-seidel", wire_u_
         if controller_fmu == "fmi3":
             raise ValueError("libcosim runs FMI 2.0 FMUs only")
         return libcosim.run(values, path, wire_u_applied, progress, controller_fmu)
+    if engine == "omsimulator":
+        from . import omsimulator
+        if order != "jacobi":
+            raise ValueError("OMSimulator's master oms-ma exchanges values after every FMU "
+                             "stepped, as Jacobi does (use --order jacobi)")
+        return omsimulator.run(values, path, wire_u_applied, progress, controller_fmu, log)
     raise ValueError(f"unknown engine {engine!r} (one of: {', '.join(ENGINES)})")
 
 

@@ -1,0 +1,193 @@
+"""The SSP run by OpenModelica's OMSimulator (v3.0.0): a third engine nobody here wrote,
+reading our SSD, SSVs and FMUs with its own parsers.
+
+We run its command line, one process per run in a temporary folder of its own (its default
+temp folder is named after the current second, so two runs could collide): the SSP folder
+as ssp.write_run_folder writes it for these values (each component bound to its own SSV,
+the fixed-step master `oms-ma` at the run's step from the org.openmodelica annotation),
+zipped, because OMSimulator imports .ssp archives only. It exits with 0 even when it logged
+errors, so we read its log: any `error:` line fails the run, and the `error:` and
+`warning:` lines, and any algebraic loop it reports (--dumpAlgLoops), are handed to the
+caller (the tests require none).
+
+Where OMSimulator is found (`find`): $FXSMC_OMSIMULATOR (its bin/OMSimulator, or the folder
+of the distribution), shared/tools/omsimulator beside the repository or a folder above it
+(this project's build of v3.0.0, ../shared in CI), `OMSimulator` on PATH, or the `OMSimulator` Python package of
+`pip install OMSimulator` (run in a child Python). The pythonfmu FMUs need the Python
+library in the process: it is preloaded (LD_PRELOAD) from this interpreter's build.
+OMSimulator 3.0.0 cannot run FMI 3.0 FMUs.
+"""
+import csv
+import math
+import os
+import shutil
+import subprocess
+import sys
+import sysconfig
+import tempfile
+import zipfile
+from pathlib import Path
+
+import numpy as np
+
+from .. import ssp
+from ..simulate import COLUMNS, SimulationError, steps
+from .fmpy_master import SAMPLED_AFTER_STEP, TRACE
+
+ROOT = Path(__file__).resolve().parents[3]
+# ../shared beside the checkout (CI), or beside a folder above it (a git worktree).
+SHARED = next((d / "shared" / "tools" / "omsimulator" for d in ROOT.parents
+               if (d / "shared" / "tools" / "omsimulator").is_dir()),
+              ROOT.parent / "shared" / "tools" / "omsimulator")
+LIB = Path("lib") / "x86_64-linux-gnu"
+# Its Python API, for the pip package (no command line there); argv: ssp, result, stop,
+# temp dir, log file.
+PY_DRIVER = """\
+import sys
+from OMSimulator import OMSimulator
+ssp_file, result, stop, temp, log = sys.argv[1:6]
+oms = OMSimulator(temp)
+oms.setLogFile(log)
+oms.setCommandLineOption("--emitEvents=false --dumpAlgLoops=true --suppressPath=true")
+model, status = oms.importFile(ssp_file)
+oms.setResultFile(model, result)
+oms.setStopTime(model, float(stop))
+for f in (oms.instantiate, oms.initialize, oms.simulate, oms.terminate, oms.delete):
+    f(model)
+"""
+
+
+class NotFound(SimulationError):
+    """No OMSimulator on this machine."""
+
+
+def find():
+    """('cli', path of the executable) or ('python', PYTHONPATH entry or None), or raise
+    NotFound saying where we looked."""
+    env = os.environ.get("FXSMC_OMSIMULATOR")
+    candidates = []
+    if env:
+        p = Path(env)
+        candidates += [p, p / "bin" / "OMSimulator"]
+    candidates.append(SHARED / "bin" / "OMSimulator")
+    for c in candidates:
+        if c.is_file() and os.access(c, os.X_OK):
+            return "cli", c
+    on_path = shutil.which("OMSimulator")
+    if on_path:
+        return "cli", Path(on_path)
+    import importlib.util
+    if importlib.util.find_spec("OMSimulator") is not None:
+        return "python", None
+    raise NotFound("OMSimulator not found: looked at $FXSMC_OMSIMULATOR, "
+                   f"{SHARED / 'bin' / 'OMSimulator'}, PATH and the Python package "
+                   "OMSimulator ('pip install OMSimulator')")
+
+
+def libpython():
+    """This interpreter's shared Python library, for LD_PRELOAD (the pythonfmu FMUs call
+    into it), or None when it is linked statically."""
+    name = sysconfig.get_config_var("LDLIBRARY") or ""
+    for d in (sysconfig.get_config_var("LIBDIR"), sys.base_prefix + "/lib"):
+        if d and ".so" in name:
+            p = Path(d) / name
+            if p.is_file():
+                return p
+    return None
+
+
+def _stop_text(stop):
+    # OMSimulator ignores a --stopTime equal to its default (1 s) in favour of the FMUs'
+    # default experiment; a hair above it runs the same steps.
+    return "1.0000000001" if stop == 1.0 else repr(stop)
+
+
+def _pack(folder, archive):
+    """The run folder as an .ssp archive (FMUs stored, not compressed: faster, same run)."""
+    with zipfile.ZipFile(archive, "w", zipfile.ZIP_STORED) as z:
+        for d, _, names in sorted(os.walk(folder, followlinks=True)):   # resources/: a link
+            for name in sorted(names):
+                f = Path(d) / name
+                z.write(f, f.relative_to(folder).as_posix())
+
+
+def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=None, log=None):
+    """The trace of one run in OMSimulator. `log`, if a list, receives its `error:` and
+    `warning:` lines and one warning per algebraic loop it solved (an error also fails
+    the run)."""
+    if controller_fmu == "fmi3":
+        raise ValueError("OMSimulator 3.0.0 runs FMI 2.0 FMUs only (FMI 3.0 FMUs crash it)")
+    kind, where = find()
+    system = ssp.load(ssp_path)
+    h, n = values["step"], steps(values)
+    stop = (n + 1) * h          # one step more: the controller's outputs of its step at t_n
+    with tempfile.TemporaryDirectory(prefix="fxsmc-omsimulator-") as tmp:
+        tmp = Path(tmp)
+        folder = tmp / "ssp"
+        folder.mkdir()
+        ssp.write_run_folder(system, folder, values, wire_u_applied, controller_fmu)
+        archive, result, log_file = tmp / "run.ssp", tmp / "result.csv", tmp / "log.txt"
+        _pack(folder, archive)
+        (tmp / "temp").mkdir()
+        env = dict(os.environ)
+        lib = libpython()
+        if lib is not None:
+            env["LD_PRELOAD"] = " ".join(filter(None, [str(lib), env.get("LD_PRELOAD")]))
+        if kind == "cli":
+            cmd = [str(where), str(archive), f"--stopTime={_stop_text(stop)}",
+                   f"--resultFile={result}", f"--tempDir={tmp / 'temp'}",
+                   "--emitEvents=false", "--dumpAlgLoops=true", f"--logFile={log_file}"]
+        else:
+            cmd = [sys.executable, "-c", PY_DRIVER, str(archive), str(result), repr(stop),
+                   str(tmp / "temp"), str(log_file)]
+        if progress is not None:
+            progress(0, n)
+        proc = subprocess.run(cmd, cwd=tmp, env=env, capture_output=True, text=True)
+        text = (log_file.read_text(errors="replace") if log_file.exists() else "") + \
+            proc.stdout + proc.stderr
+        # Lines "error: ...", in the log file after a date: "Mon Dec 14 ... | error: ...".
+        # An algebraic loop between FMUs (what outputs declared to depend on every input
+        # made it solve at every step) is only an info line: reported here as a warning.
+        lines = [line.split("| ", 1)[-1].strip() for line in text.splitlines()]
+        problems = [line for line in lines if line.startswith(("error:", "warning:"))]
+        problems += [f"warning: OMSimulator solves an algebraic loop ({line})"
+                     for line in dict.fromkeys(x for x in lines if "Alg. loop" in x)]
+        if log is not None:
+            log.extend(problems)
+        errors = [p for p in problems if p.startswith("error:")]
+        if errors or proc.returncode != 0 or not result.exists():
+            why = errors[0] if errors else (text.strip().splitlines() or ["no output"])[-1]
+            raise SimulationError(f"OMSimulator: {why}")
+        trace = _trace(result, h, n)
+        if progress is not None:
+            progress(n, n)
+    if not all(math.isfinite(x) for x in trace["q"][-1:]):
+        raise SimulationError("the closed loop diverged")
+    return trace
+
+
+def _trace(result, h, n):
+    """Our trace from OMSimulator's result file: the row at t_k holds every output after the
+    step that ended at t_k (plant and reference: the samples at t_k; the controller's of its
+    step at t_k are in the row of t_{k+1}). Rows are matched to k*h by their time."""
+    with open(result, newline="") as f:
+        rows = csv.reader(f)
+        header = [c.strip() for c in next(rows)]
+        data = np.array([[float(x) for x in r] for r in rows if r])
+    k = np.rint(data[:, 0] / h).astype(int)
+    first = {}
+    for i, kk in enumerate(k):                    # the first row of each step number
+        if abs(data[i, 0] - kk * h) <= 1e-9 * max(1.0, kk * h):
+            first.setdefault(kk, i)
+    trace = {"time": np.arange(n + 1) * h}
+    for column, (comp, var) in TRACE.items():
+        try:
+            j = next(i for i, name in enumerate(header) if name.endswith(f".{comp}.{var}"))
+        except StopIteration:
+            raise SimulationError(f"OMSimulator: no column {comp}.{var} in its result")
+        shift = 1 if comp in SAMPLED_AFTER_STEP else 0
+        try:
+            trace[column] = np.array([data[first[kk + shift], j] for kk in range(n + 1)])
+        except KeyError as exc:
+            raise SimulationError(f"OMSimulator: no result row at t = {exc.args[0] * h:g} s")
+    return {c: trace[c] for c in COLUMNS}

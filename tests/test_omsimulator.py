@@ -1,0 +1,141 @@
+"""The SSP in OpenModelica's OMSimulator (--engine omsimulator): every parameter set runs with
+no error, no warning and no algebraic loop in its log and stays inside the Jacobi tubes of
+its golden trace; the set choosing Li's law runs Li's law there and in the other engines.
+
+Skipped with the reason when OMSimulator is absent; under CI=true its absence fails."""
+import os
+import shutil
+import zipfile
+
+import numpy as np
+import pytest
+
+from fxsmc import engines, scenarios, simulate, ssp, traces, validate
+from fxsmc.cli import main
+from fxsmc.engines import omsimulator
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+REF = os.path.join(ROOT, "tests", "reference")
+JACOBI = validate.load_tolerances(os.path.join(REF, "tolerances-jacobi.json"))
+GAUSS_SEIDEL = validate.load_tolerances(os.path.join(REF, "tolerances-gauss-seidel.json"))
+
+
+def require_tool(name, find):
+    """What find() returns; a skip naming what is missing, or a failure under CI=true."""
+    try:
+        return find()
+    except Exception as exc:            # the tool's own "not found" error
+        if os.environ.get("CI") == "true":
+            pytest.fail(f"{name} is required under CI=true: {exc}")
+        pytest.skip(str(exc))
+
+
+@pytest.fixture(scope="module")
+def oms():
+    return require_tool("OMSimulator", omsimulator.find)
+
+
+@pytest.fixture(scope="module")
+def oms_runs(fmus, oms):
+    """{set: (trace, log lines)}: each parameter set run once in OMSimulator, on demand."""
+    cache = {}
+
+    def run(name):
+        if name not in cache:
+            system = ssp.load(fmus["ClosedLoop"])
+            values = {**scenarios.values(name), **ssp.read_set(system, name)}
+            log = []
+            trace = engines.run(values, "omsimulator", order="jacobi",
+                                ssp=fmus["ClosedLoop"], log=log)
+            cache[name] = trace, log
+        return cache[name]
+    return run
+
+
+def failures(trace, reference, tolerances, tmp_path):
+    path = tmp_path / "trace.csv"
+    traces.write_csv(path, trace, simulate.COLUMNS)
+    rows = validate.compare_each(path, os.path.join(REF, f"{reference}.csv"), tolerances)
+    return [(r.name, r.worst, r.worst_time) for r in rows if not r.passed]
+
+
+@pytest.mark.parametrize("name", list(scenarios.SCENARIOS))
+def test_every_parameter_set_runs_clean_and_matches_its_golden_trace(oms_runs, tmp_path,
+                                                                      name):
+    trace, log = oms_runs(name)
+    assert log == []                 # no error:, no warning:, no algebraic loop
+    assert len(trace["time"]) == 10001 and trace["time"][-1] == 10.0
+    assert failures(trace, name, JACOBI, tmp_path) == []
+
+
+def test_li_set_runs_lis_law_in_every_engine(fmus, oms_runs, tmp_path):
+    """The SSV of example2-li chooses the law by its ssv:Integer in fmpy, libcosim and
+    OMSimulator: each trace is Li's golden one (in its master's tolerance) and not the
+    proposed law's (same loop, other law: u differs by far more than any tolerance)."""
+    system = ssp.load(fmus["ClosedLoop"])
+    values = {**scenarios.values("example2-li"), **ssp.read_set(system, "example2-li")}
+    assert values["controller"] == "li"
+    runs = {
+        "fmpy": (engines.run(values, "fmpy", ssp=fmus["ClosedLoop"]), GAUSS_SEIDEL),
+        "libcosim": (engines.run(values, "libcosim", order="jacobi", ssp=fmus["ClosedLoop"]),
+                     JACOBI),
+        "omsimulator": (oms_runs("example2-li")[0], JACOBI),
+    }
+    proposed = traces.read_csv(os.path.join(REF, "example2-proposed.csv"))
+    for engine, (trace, tolerances) in runs.items():
+        assert failures(trace, "example2-li", tolerances, tmp_path) == [], engine
+        u = np.interp(proposed["time"], trace["time"], trace["u"])
+        assert np.max(np.abs(u - proposed["u"])) > 50.0, engine    # measured: 69.6 N m
+
+
+def test_omsimulator_equals_our_jacobi_master(fmus, oms_runs):
+    """Two Jacobi masters that share no code: equal to the 12 digits of OMSimulator's result
+    file, except where its clock (a sum of steps, 2 - 2e-13 s at t = 2 s) samples the
+    disturbance's jump at 2 s on the other side. Measured on example1-case1: 1.2e-10 on qd."""
+    oms, _ = oms_runs("example1-case1")
+    ours = engines.run(scenarios.values("example1-case1"), "fmpy", order="jacobi",
+                       ssp=fmus["ClosedLoop"])
+    for c in simulate.COLUMNS:
+        a, b = oms[c], ours[c]
+        if c == "d":
+            keep = np.abs(oms["time"] - 2.0) > 1e-9
+            a, b = a[keep], b[keep]
+        np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-9, err_msg=c)
+
+
+def test_an_output_declared_to_depend_on_every_input_shows_as_a_loop(fmus, oms, tmp_path):
+    """The loop check can fail: FMUs whose outputs omit `dependencies` (FMI 2.0: depends on
+    every input) make OMSimulator solve a loop between plant and controller."""
+    folder = tmp_path / "ssp"
+    shutil.copytree(ssp.folder_of(fmus["ClosedLoop"]), folder)
+    for fmu in (folder / "resources").glob("*.fmu"):
+        data = {}
+        with zipfile.ZipFile(fmu) as z:
+            for info in z.infolist():
+                data[info.filename] = z.read(info)
+        data["modelDescription.xml"] = data["modelDescription.xml"].replace(
+            b' dependencies=""', b"")
+        with zipfile.ZipFile(fmu, "w") as z:
+            for n, d in data.items():
+                z.writestr(n, d)
+    log = []
+    engines.run(scenarios.values("example1-case1", stop=0.005), "omsimulator",
+                order="jacobi", ssp=folder, log=log)
+    assert any("algebraic loop" in line for line in log), log
+
+
+def test_omsimulator_refuses_what_it_cannot_run(capsys, tmp_path):
+    with pytest.raises(ValueError, match="FMI 2.0 FMUs only"):
+        omsimulator.run(scenarios.values("example1-case1"), "unused", controller_fmu="fmi3")
+    assert main(["simulate", "--scenario", "example1-case1", "--engine", "omsimulator",
+                 "--order", "gauss-seidel", "--out", str(tmp_path / "o")]) == 2
+    assert "omsimulator steps in Jacobi order only" in capsys.readouterr().err
+
+
+def test_missing_omsimulator_is_one_line(monkeypatch, tmp_path, capsys):
+    monkeypatch.setenv("PATH", str(tmp_path))
+    monkeypatch.delenv("FXSMC_OMSIMULATOR", raising=False)
+    monkeypatch.setattr(omsimulator, "SHARED", tmp_path / "none")
+    monkeypatch.setattr("importlib.util.find_spec", lambda name: None)
+    with pytest.raises(omsimulator.NotFound, match="pip install OMSimulator"):
+        omsimulator.find()
