@@ -16,27 +16,32 @@ for f in "$work"/out/*.fmu; do fmpy validate "$f"; done
 rm -rf "$work/ssp" && mkdir -p "$work/ssp"
 python -m zipfile -e "$work/out/ClosedLoop.ssp" "$work/ssp"
 
+# OMSimulator, if this machine has it (required under CI=true).
+if python -c "from fxsmc.engines import omsimulator; omsimulator.find()" 2>/dev/null; then
+  oms=yes
+elif [ "${CI:-}" = true ]; then
+  python -c "from fxsmc.engines import omsimulator; omsimulator.find()"   # says where it looked
+  exit 1
+else
+  oms=no; echo "validate.sh: OMSimulator not found, its step is skipped"
+fi
+
 for set in $sets; do
-  # 3. Gauss-Seidel (our fmpy master): the golden trace to 1e-9.
+  # 3. Gauss-Seidel (our fmpy master): the golden trace to rounding.
   fxsmc simulate --ssp "$work/ssp" --parameter-set "$set" --engine fmpy --out "$work/fmpy/$set"
   fxsmc validate "$work/fmpy/$set/trace.csv" --reference "$refs/$set.csv" \
-    --abs-tol 1e-9 --rel-tol 1e-9
+    --tolerances "$refs/tolerances-gauss-seidel.json"
 
-  # 4. Jacobi (libcosim): u acts one step later; tolerances measured in tests/test_ssp.py.
-  fxsmc simulate --ssp "$work/ssp" --parameter-set "$set" --engine libcosim \
-    --out "$work/libcosim/$set"
-  while read -r signals tol; do
-    fxsmc validate "$work/libcosim/$set/trace.csv" --reference "$refs/$set.csv" \
-      --signals "$signals" --abs-tol "$tol" --rel-tol 0 --time-tol 2e-3
-  done <<'TOLERANCES'
-q 5e-4
-qd,e2 0.15
-e1 3e-3
-S 7e-3
-u 1.3
-d_hat 1.3e-2
-q_ref,d 1e-9
-TOLERANCES
+  # 4. Jacobi (libcosim, OMSimulator): u acts one step later; the one-step delay's
+  #    tolerances, per signal, in one file.
+  engines="libcosim"
+  [ "$oms" = yes ] && engines="$engines omsimulator"
+  for engine in $engines; do
+    fxsmc simulate --ssp "$work/ssp" --parameter-set "$set" --engine "$engine" \
+      --out "$work/$engine/$set"
+    fxsmc validate "$work/$engine/$set/trace.csv" --reference "$refs/$set.csv" \
+      --tolerances "$refs/tolerances-jacobi.json"
+  done
 done
 
 # 5. The FMI cross-check submission, checked by fmpy's checker.

@@ -120,25 +120,17 @@ def test_unknown_parameter_set(capsys, fmus, tmp_path):
     assert "no parameter set 'nope' (one of: example1-case1" in capsys.readouterr().err
 
 
-GS_TOL = dict(abs_tol=1e-9, rel_tol=1e-9, time_tol=0.0)
-# Jacobi (libcosim) against the Gauss-Seidel golden trace: libcosim applies each u one step
-# (1 ms) later. Over the first 0.2 s, where u falls from up to 335 N m at up to ~2e3 N m/s,
-# that delay moves the trajectory itself, not only its timing. Measured with a 2 ms time
-# tolerance and no value tolerance, the worst excursions over all six scenarios were
-# q 2.5e-4, qd and e2 0.073, e1 1.5e-3, S 3.5e-3, u 0.65, d_hat 6.3e-3 (q_ref and d: 0);
-# the tolerances below are twice those.
-JACOBI_TOL = {"q": 5e-4, "qd": 0.15, "e1": 3e-3, "e2": 0.15, "S": 7e-3, "u": 1.3,
-              "d_hat": 1.3e-2, "q_ref": 1e-9, "d": 1e-9}
+# The committed tolerances of each master kind (docs/ci-validation.md says how the Jacobi
+# ones were measured): what users and .ci/validate.sh pass to fxsmc validate --tolerances.
+GAUSS_SEIDEL = validate.load_tolerances(REF / "tolerances-gauss-seidel.json")
+JACOBI = validate.load_tolerances(REF / "tolerances-jacobi.json")
 
 
 def check(trace, name, tmp_path, tolerances):
     path = tmp_path / f"{name}.csv"
     traces.write_csv(path, trace, simulate.COLUMNS)
-    failed = []
-    for sig, tol in tolerances.items():
-        r, = validate.compare(path, REF / f"{name}.csv", [sig], **tol)
-        if not r.passed:
-            failed.append((sig, r.worst, r.worst_time))
+    failed = [(r.name, r.worst, r.worst_time) for r in
+              validate.compare_each(path, REF / f"{name}.csv", tolerances) if not r.passed]
     assert not failed, failed
 
 
@@ -147,15 +139,14 @@ def check(trace, name, tmp_path, tolerances):
 def test_fmpy_engine_matches_golden(fmus, tmp_path, name, controller):
     tr = engines.run(scenarios.values(name), "fmpy", ssp=fmus["ClosedLoop"],
                      controller_fmu=controller)
-    check(tr, name, tmp_path, {s: GS_TOL for s in JACOBI_TOL})
+    check(tr, name, tmp_path, GAUSS_SEIDEL)
 
 
 @pytest.mark.parametrize("name", list(scenarios.SCENARIOS))
 def test_libcosim_matches_golden_and_our_jacobi_master(fmus, tmp_path, name):
     v = scenarios.values(name)
     lc = engines.run(v, "libcosim", order="jacobi", ssp=fmus["ClosedLoop"])   # native FMU
-    check(lc, name, tmp_path, {s: dict(abs_tol=t, rel_tol=0.0, time_tol=2e-3)
-                               for s, t in JACOBI_TOL.items()})
+    check(lc, name, tmp_path, JACOBI)
     # Two engines that share no code, same order: equal to rounding. libcosim's clock counts
     # nanoseconds, so its communication points differ from k*h in the last bits (measured:
     # 3e-12 on u for the proposed law). Li's and Liu's sig(s)^0.5 has an unbounded slope at

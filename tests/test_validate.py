@@ -72,3 +72,50 @@ def test_bad_input_is_exit_2(tmp_path, capsys, content, message):
     assert main(["validate", str(res), "--reference", str(ref)]) == 2
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1
+
+
+def test_per_signal_tolerances_file(tmp_path, capsys):
+    """--tolerances: each signal its own abs/rel/time tolerance; the signals it names."""
+    t = np.linspace(0, 1, 101)
+    ref = write(tmp_path / "ref.csv", t, a=np.ones_like(t), b=np.sin(t))
+    r = t[5:]                                   # the reference starts earlier
+    res = write(tmp_path / "res.csv", r, a=np.ones_like(r) + 1e-3, b=np.sin(r - 0.02))
+    tol = tmp_path / "tol.json"
+    tol.write_text('{"signals": {"a": {"abs": 2e-3}, "b": {"time": 0.021}}}')
+    assert main(["validate", str(res), "--reference", str(ref), "--tolerances",
+                 str(tol)]) == 0
+    assert "a          pass" in capsys.readouterr().out
+    tol.write_text('{"signals": {"a": {"abs": 2e-3}, "b": {"time": 0.019}}}')
+    assert main(["validate", str(res), "--reference", str(ref), "--tolerances", str(tol),
+                 "--plots", str(tmp_path / "p")]) == 1
+    out = capsys.readouterr().out
+    assert "b          FAIL" in out and "(abs 0, rel 0, time 0.019 s)" in out
+    assert main(["validate", str(res), "--reference", str(ref), "--tolerances", str(tol),
+                 "--signals", "a"]) == 0
+
+
+@pytest.mark.parametrize("text,message", [
+    ("{", "not a tolerances file"),
+    ('{"signals": {"a": {"abs": -1}}}', "abs = -1.0: must be finite and >= 0"),
+    ('{"signals": {"a": {"abstol": 1}}}', "unknown keys ['abstol']"),
+    ('{"signals": {}}', "no signal"),
+])
+def test_bad_tolerances_file_is_exit_2(tmp_path, capsys, text, message):
+    t = np.linspace(0, 1, 11)
+    ref = write(tmp_path / "ref.csv", t, a=t)
+    tol = tmp_path / "tol.json"
+    tol.write_text(text)
+    assert main(["validate", str(ref), "--reference", str(ref), "--tolerances",
+                 str(tol)]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1
+
+
+def test_tolerances_replace_the_single_ones(tmp_path, capsys):
+    t = np.linspace(0, 1, 11)
+    ref = write(tmp_path / "ref.csv", t, a=t)
+    assert main(["validate", str(ref), "--reference", str(ref), "--abs-tol", "1",
+                 "--tolerances", "x.json"]) == 2
+    assert main(["validate", str(ref), "--reference", str(ref), "--signals", "b",
+                 "--tolerances", "tests/reference/tolerances-jacobi.json"]) == 2
+    assert "no tolerance for b" in capsys.readouterr().err
