@@ -251,3 +251,62 @@ def test_measurement_noise_and_disturbance_scale_are_the_same_in_both_engines(fm
     assert noise[0] != 0.0 and abs(np.std(noise[:50]) - 1e-3) < 3e-4   # before it feeds back
     assert np.allclose(a["d"], 1.5 * simulate.run(scenarios.values(
         "example1-case1", stop=1.0))["d"], rtol=0, atol=1e-15)
+
+
+FMU_ROWS = {"FixedTimeSMC": "CONTROLLER_ROWS", "FixedTimeSMC-native": "CONTROLLER_ROWS",
+            "FixedTimeSMC-fmi3": "CONTROLLER_ROWS", "Manipulator": "PLANT_ROWS",
+            "Reference": "REFERENCE_ROWS"}
+
+
+@pytest.mark.parametrize("name", list(FMU_ROWS))
+def test_choices_are_enumerations_and_outputs_have_no_direct_feedthrough(fmus, name):
+    """Every row with choices is an FMI Enumeration of its type, items 1..N as the row maps
+    them; every output depends on no input; calculated outputs are InitialUnknowns that
+    depend on no input but those they read at initialization."""
+    from xml.etree import ElementTree
+
+    from fxsmc import interface
+    with zipfile.ZipFile(fmus[name]) as z:
+        root = ElementTree.fromstring(z.read("modelDescription.xml"))
+    fmi3 = root.get("fmiVersion") == "3.0"
+    rows = [p for p in getattr(interface, FMU_ROWS[name]) if p.kind == "enum"]
+    assert rows
+    for p in rows:
+        if fmi3:
+            t = root.find(f"TypeDefinitions/EnumerationType[@name='{p.type_name}']")
+            v = root.find(f"ModelVariables/Enumeration[@name='{p.name}']")
+        else:
+            t = root.find(f"TypeDefinitions/SimpleType[@name='{p.type_name}']/Enumeration")
+            v = root.find(f"ModelVariables/ScalarVariable[@name='{p.name}']/Enumeration")
+        items = [(int(i.get("value")), i.get("name")) for i in t.iter("Item")]
+        assert items == [(k, c.replace("-", "_")) for k, c in enumerate(p.choices, 1)]
+        assert v.get("declaredType") == p.type_name
+        assert int(v.get("start")) == p.choices.index(p.default) + 1
+    assert root.find(".//String") is None and root.find(".//ScalarVariable/String") is None
+    ms = root.find("ModelStructure")
+    outs = ms.findall("Output") if fmi3 else ms.findall("Outputs/Unknown")
+    assert outs and all(o.get("dependencies") == "" for o in outs)
+    if fmi3:
+        return
+    variables = root.findall("ModelVariables/ScalarVariable")
+    inputs = {str(i + 1) for i, v in enumerate(variables) if v.get("causality") == "input"}
+    calculated = {str(i + 1) for i, v in enumerate(variables)
+                  if v.get("causality") == "output" and v.get("initial") == "calculated"}
+    initial = {u.get("index"): u.get("dependencies").split()
+               for u in ms.findall("InitialUnknowns/Unknown")}
+    assert set(initial) == calculated
+    read_at_init = {"Manipulator": {"d": {"d_ext"}}}.get(name, {})
+    for index, deps in initial.items():
+        own = variables[int(index) - 1].get("name")
+        assert {variables[int(d) - 1].get("name") for d in deps if d in inputs} == \
+            read_at_init.get(own, set())
+
+
+def test_enumeration_reads_back_through_get_integer(fmus):
+    unit = controller(fmus)
+    vr = unit.vrs(["controller"])
+    unit.set_values({"controller": "li"})
+    assert unit.call("getInteger", vr) == [4]
+    unit.call("exitInitializationMode")
+    assert unit.call("getInteger", vr) == [4]
+    unit.free()
