@@ -6,6 +6,7 @@ Skipped with the reason when OMSimulator is absent; under CI=true its absence fa
 import os
 import shutil
 import zipfile
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pytest
@@ -37,19 +38,20 @@ def oms():
 
 @pytest.fixture(scope="module")
 def oms_runs(fmus, oms):
-    """{set: (trace, log lines)}: each parameter set run once in OMSimulator, on demand."""
-    cache = {}
+    """name -> (trace, log lines): every parameter set run once in OMSimulator, each from
+    the SSP's own set, two OMSimulator processes at a time (they wait on each other's
+    files and interpreters more than on the CPU)."""
+    system = ssp.load(fmus["ClosedLoop"])
 
     def run(name):
-        if name not in cache:
-            system = ssp.load(fmus["ClosedLoop"])
-            values = {**scenarios.values(name), **ssp.read_set(system, name)}
-            log = []
-            trace = engines.run(values, "omsimulator", order="jacobi",
-                                ssp=fmus["ClosedLoop"], log=log)
-            cache[name] = trace, log
-        return cache[name]
-    return run
+        values = {**scenarios.values(name), **ssp.read_set(system, name)}
+        log = []
+        trace = engines.run(values, "omsimulator", order="jacobi", ssp=fmus["ClosedLoop"],
+                            log=log)
+        return trace, log
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        done = dict(zip(scenarios.SCENARIOS, pool.map(run, scenarios.SCENARIOS)))
+    return done.__getitem__
 
 
 def failures(trace, reference, tolerances, tmp_path):

@@ -156,7 +156,8 @@ typedef struct {
     fmi2GetRealTYPE *getReal;
     fmi2SetRealTYPE *setReal;
     fmi2SetBooleanTYPE *setBoolean;
-    fmi2GetStringTYPE *getString;
+    fmi2GetIntegerTYPE *getInteger;
+    fmi2SetIntegerTYPE *setInteger;
     fmi2SetStringTYPE *setString;
     fmi2DoStepTYPE *doStep;
     fmi2GetFMUstateTYPE *getFMUstate;
@@ -184,7 +185,8 @@ static Fmi2 load2(const char *path)
     LOAD2L(api, getReal, GetReal);
     LOAD2L(api, setReal, SetReal);
     LOAD2L(api, setBoolean, SetBoolean);
-    LOAD2L(api, getString, GetString);
+    LOAD2L(api, getInteger, GetInteger);
+    LOAD2L(api, setInteger, SetInteger);
     LOAD2L(api, setString, SetString);
     LOAD2L(api, doStep, DoStep);
     LOAD2L(api, getFMUstate, GetFMUstate);
@@ -436,11 +438,11 @@ static void check_fmi2(const Fmi2 *api, double u_trace[200])
     const fmi2ValueReference vr_alpha = VR_alpha, vr_lambda2 = VR_lambda2, vr_q = VR_q;
     const fmi2ValueReference vr_unknown = 999;
     const double bad[2] = {1.5, -2.5}, minus3 = -3.0, one = 1.0;
-    const fmi2String pid = "pid", null_string = NULL;
-    char longname[200];
-    const char *long_value = longname, *const cats[1] = {"logCalls"}, *const nocat[1] = {"x"};
+    const fmi2String pid = "pid";
+    const fmi2Integer seven = 7;
+    const char *const cats[1] = {"logCalls"}, *const nocat[1] = {"x"};
     fmi2Real value, in[7], out[5], u_again[100];
-    fmi2String name;
+    fmi2Integer item;
     size_t size;
     fmi2Byte *bytes;
     Loop L = {-1.0, 0.0, 0.0, 0.0};
@@ -486,17 +488,13 @@ static void check_fmi2(const Fmi2 *api, double u_trace[200])
                  "finite and > 0");
     api->reset(c);
     api->enterInitializationMode(c);
-    api->setString(c, &vr_ctrl, 1, &pid);
+    api->setInteger(c, &vr_ctrl, 1, &seven);
     EXPECT_ERROR(api->exitInitializationMode(c), log,
-                 "invalid parameter: controller = 'pid': must be one of proposed, "
-                 "proposed-as-printed, proposed-discontinuous, li, liu");
+                 "invalid parameter: controller = 7: must be one of 1 (proposed), "
+                 "2 (proposed-as-printed), 3 (proposed-discontinuous), 4 (li), 5 (liu)");
     api->reset(c);
-    memset(longname, 'x', sizeof longname - 1);
-    longname[sizeof longname - 1] = '\0';
-    EXPECT_ERROR(api->setString(c, &vr_ctrl, 1, &long_value), log,
-                 "invalid parameter: controller = 'xxxx");
-    api->reset(c);
-    EXPECT_ERROR(api->setString(c, &vr_ctrl, 1, &null_string), log, "controller is NULL");
+    EXPECT_ERROR(api->setString(c, &vr_ctrl, 1, &pid), log,
+                 "value reference 0 is not a String variable");
     api->reset(c);
     EXPECT_ERROR(api->setReal(c, &vr_u, 1, &one), log, "u cannot be set (it is an output)");
     api->reset(c);
@@ -533,8 +531,7 @@ static void check_fmi2(const Fmi2 *api, double u_trace[200])
     api->setReal(c, &vr_lambda2, 1, &minus3);
     EXPECT_ERROR(api->doStep(c, 1e-3, 1e-3, fmi2True), log,
                  "invalid parameter: lambda2 = -3.0: must be finite and > 0");
-    EXPECT(api->getString(c, &vr_ctrl, 1, &name) == fmi2OK && strcmp(name, "proposed") == 0,
-           "getString");
+    EXPECT(api->getInteger(c, &vr_ctrl, 1, &item) == fmi2OK && item == 1, "getInteger");
 
     /* logging */
     to_step_mode(api, c);
