@@ -9,36 +9,21 @@
 
 #include "model.h"
 
-/* The one place a choice parameter of the controller enters the model. Today the controller
-   is a String parameter (its name); once choices are FMI Enumerations (Integer 1..N in the
-   choices' order) this becomes a call of the model's Integer setter. */
-static int set_choice(FxModel *m, unsigned vr, int choice, char *msg, size_t size)
-{
-    static const char *const names[FX_N_CONTROLLERS] = FX_CONTROLLER_NAMES;
-    if (vr != VR_controller || choice < 1 || choice > FX_N_CONTROLLERS) {
-        snprintf(msg, size, "invalid parameter: %s = %d: must be 1 to %d",
-                 fx_variables[vr].name, choice, FX_N_CONTROLLERS);
-        return -1;
-    }
-    return fx_model_set_string(m, vr, names[choice - 1], msg, size);
-}
-
-/* Every parameter of the controller's variable table, as an FMU host sets them. */
-static int set_parameters(FxModel *m, const double *values, char *msg, size_t size)
+/* Every parameter of the controller's variable table, as an FMU host sets them (an
+   enumeration's item value, 1..N, is stored as a double like the FMU's Integer setter does);
+   fx_model_initialize checks them all. */
+static void set_parameters(FxModel *m, const double *values)
 {
     unsigned vr;
     for (vr = 0; vr < FX_N_VARIABLES; vr++) {
         const FxVariable *var = &fx_variables[vr];
         if (var->causality != FX_PARAMETER)
             continue;
-        if (var->type == FX_REAL)
-            fx_model_set_real(m, vr, values[vr]);
-        else if (var->type == FX_BOOLEAN)
+        if (var->type == FX_BOOLEAN)
             fx_model_set_boolean(m, vr, values[vr] != 0.0);
-        else if (set_choice(m, vr, (int)values[vr], msg, size))
-            return -1;
+        else
+            fx_model_set_real(m, vr, values[vr]);
     }
-    return 0;
 }
 
 int fx_closed_loop_run(const double *controller_values, const FxClosedLoop *setup,
@@ -57,8 +42,8 @@ int fx_closed_loop_run(const double *controller_values, const FxClosedLoop *setu
         return FX_LOOP_SETUP;
     }
     fx_model_reset(&ctrl);
-    if (set_parameters(&ctrl, controller_values, msg, size)
-        || fx_model_initialize(&ctrl, msg, size))
+    set_parameters(&ctrl, controller_values);
+    if (fx_model_initialize(&ctrl, msg, size))
         return FX_LOOP_PARAMETER;
     fx_sensor_init(&meter, setup->noise_q, setup->noise_qd, (uint32_t)setup->noise_seed);
     for (k = 0; k <= setup->n_steps; k++) {

@@ -64,12 +64,6 @@ ERRORS = {1: parameters.ParameterError, 2: SimulationError, 3: Diverged,
           4: parameters.ParameterError}
 
 
-def choice_value(name, value):
-    """A choice parameter as the C code takes it: its 1-based position in the row's choices
-    (the FMI Enumeration's Integer value)."""
-    return parameters.lookup(name).choices.index(value) + 1
-
-
 def fill(struct_type, values):
     """A ctypes struct of struct_type with its fields taken from the resolved values by the
     table's names (nested structs filled the same way)."""
@@ -86,7 +80,7 @@ def fill(struct_type, values):
         if x is None and name in NOMINAL:            # the nominal defaults to the true one
             x = values[NOMINAL[name]]
         if parameters.lookup(name).kind == "enum":
-            x = choice_value(name, x)
+            x = parameters.lookup(name).item_value(x)
         setattr(s, field, x)
     return s
 
@@ -166,7 +160,7 @@ def controller_values(values):
         if v.causality != "parameter":
             continue
         x = values[v.name]
-        out[v.vr] = choice_value(v.name, x) if v.row.kind == "enum" else float(x)
+        out[v.vr] = v.row.item_value(x) if v.row.kind == "enum" else float(x)
     return out
 
 
