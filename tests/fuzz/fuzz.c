@@ -83,13 +83,19 @@ static double near(double v)
 }
 
 /* -- what the driver knows of the FMU: its variables, from the generated table ------------- */
+/* The functions that access a variable of this type: 0 Real/Float64, 1 Boolean, 2 String
+   (the FMU has none now: every String call must fail), 3 Integer/Int32/Int64
+   (Enumerations). */
+static int kind_of(FxType type)
+{
+    return type == FX_REAL ? 0 : type == FX_BOOLEAN ? 1 : 3;
+}
+
 static unsigned vrs_of(int kind, int fmi, unsigned *out)
 {
-    /* kind: 0 Real/Float64, 1 Boolean, 2 String, 3 any other type (Integer, Enumeration) */
     unsigned vr, n = 0;
     for (vr = 0; vr < FX_N_VARIABLES; vr++) {
-        int k = fx_variables[vr].type == FX_REAL ? 0 : fx_variables[vr].type == FX_BOOLEAN ? 1
-                : fx_variables[vr].type == FX_STRING ? 2 : 3;
+        int k = kind_of(fx_variables[vr].type);
         if (fmi == 2 && fx_variables[vr].causality == FX_INDEPENDENT)
             continue;                   /* time: FMI 3.0's independent variable only */
         if (k == kind)
@@ -396,8 +402,7 @@ static void set_get(Slot *s, int kind, int get)
                                         == FX_INDEPENDENT))
             must = 0;
         else {
-            int k = fx_variables[vr[i]].type == FX_REAL ? 0 : fx_variables[vr[i]].type
-                    == FX_BOOLEAN ? 1 : fx_variables[vr[i]].type == FX_STRING ? 2 : 3;
+            int k = kind_of(fx_variables[vr[i]].type);
             if (k != kind)
                 must = 0;
             if (!get && !(k == 0 && fx_variables[vr[i]].causality == FX_INPUT))
