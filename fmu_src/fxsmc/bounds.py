@@ -34,6 +34,14 @@ class Bound:
                 "conditions": [{"condition": c, "holds": ok} for c, ok in self.conditions]}
 
 
+def disturbance_bound(values):
+    """sup |d(t)| of the plant's disturbance for resolved parameter values (its kind,
+    amplitude and scale): the d_max that `compute` takes."""
+    from .plant import Disturbance
+    return Disturbance(values["disturbance"], values["d_amplitude"], values["d_frequency"],
+                       values["d_scale"]).bound()
+
+
 def residual_disturbance(values, d_max):
     """sup |d - d_hat| that the reaching condition gamma*k2 > sup|d - d_hat| must dominate:
     with the observer, its guarantee alpha*sigma_obs after T_obs (Thm 3.5 corrected); without
@@ -43,24 +51,35 @@ def residual_disturbance(values, d_max):
     return d_max / values["m"]
 
 
+def theorem_3_6_conditions(values, d_max, d_tilde_max=None):
+    """Theorem 3.6's inequalities as (lhs name, lhs, rhs name, rhs): each holds when
+    lhs > rhs. The reaching condition gamma*k2 > sup|d - d_hat| (t_r), then t_s's
+    lambda1*k3 > sigma and lambda1*k2 > sigma (paper-notes 4, 5). A tuner ranks settings by
+    how far lhs/rhs is from 1; `compute` turns them into the bounds' conditions."""
+    lam1, sigma, k3, gamma = (values[k] for k in ("lambda1", "sigma", "k3", "gamma"))
+    _, k2 = xi_gains(k3)
+    if d_tilde_max is None:
+        d_tilde_max = residual_disturbance(values, d_max)
+    return [("gamma*k2", gamma * k2, "sup|d - d_hat|", d_tilde_max),
+            ("lambda1*k3", lam1 * k3, "sigma", sigma),
+            ("lambda1*k2", lam1 * k2, "sigma", sigma)]
+
+
 def compute(values, d_max, d_tilde_max=None):
     """All bounds for resolved parameter values; d_max: sup |d(t)| of the plant's
     disturbance; d_tilde_max: a bound on |d - d_hat| the user asserts (default: the one the
     theorems give, see residual_disturbance)."""
-    lam1, lam2, sigma, k3, gamma = (values[k] for k in
-                                    ("lambda1", "lambda2", "sigma", "k3", "gamma"))
+    lam1, lam2, sigma, k3 = (values[k] for k in ("lambda1", "lambda2", "sigma", "k3"))
     _, k2 = xi_gains(k3)
     base = 5.0 / k3 + 1.0 / k2                                   # Theorem 3.1's T0
-    if d_tilde_max is None:
-        d_tilde_max = residual_disturbance(values, d_max)
-    reach = (f"gamma*k2 = {gamma * k2:.4g} > sup|d - d_hat| = {d_tilde_max:.4g}",
-             gamma * k2 > d_tilde_max)
+    reach, ts_cond1, ts_cond2 = [
+        (f"{a} = {x:.4g} > {b} = {y:.4g}" if a == "gamma*k2" else f"{a} = {x:.4g} > "
+         f"{b} = {y:g}", x > y) for a, x, b, y in theorem_3_6_conditions(values, d_max,
+                                                                           d_tilde_max)]
     _, obs_k2 = xi_gains(values["observer_k3"])
     beta, alpha, obs_sigma = values["beta"], values["alpha"], values["observer_sigma"]
     t_obs = (5.0 / values["observer_k3"] + 1.0 / obs_k2) / beta
     t_r = (5.0 / k3 + (1.0 - sigma) / k2) / lam2
-    ts_cond1 = (f"lambda1*k3 = {lam1 * k3:.4g} > sigma = {sigma:g}", lam1 * k3 > sigma)
-    ts_cond2 = (f"lambda1*k2 = {lam1 * k2:.4g} > sigma = {sigma:g}", lam1 * k2 > sigma)
     t_s = (5.0 / (lam1 * k3 - sigma) if ts_cond1[1] else float("nan")) + (
         (1.0 - sigma) / (lam1 * k2 - sigma) if ts_cond2[1] else float("nan"))
     obs_on = ("observer on", bool(values["observer"]))

@@ -114,10 +114,8 @@ def cmd_scenarios(args):
 
 
 def cmd_bounds(args):
-    from .plant import Disturbance
     values = _values(args)
-    d_max = Disturbance(values["disturbance"], values["d_amplitude"]).bound()
-    rows = bounds.compute(values, d_max, args.d_tilde_max)
+    rows = bounds.compute(values, bounds.disturbance_bound(values), args.d_tilde_max)
     if args.json:
         print(json.dumps([b.as_dict() for b in rows], indent=2))
         return
@@ -230,6 +228,64 @@ def cmd_study(args):
                                     args.engine, args.resume)
     print(json.dumps(facts, indent=2, default=str))
     print(f"{len(rows)} runs -> {args.out}/runs.csv, summary.md, {args.name}.png")
+
+
+def cmd_tune(args):
+    import time
+    from . import campaign, tune, tune_report
+    _campaign_opts(args)
+    engine = args.engine or tune.ENGINE
+    if bool(args.scenario) == bool(args.ssp):
+        raise UsageError("give either --scenario NAME or --ssp PATH")
+    if args.parameter_set and not args.ssp:
+        raise UsageError("--parameter-set goes with --ssp")
+    if args.ssp and not os.path.exists(args.ssp):
+        raise UsageError(f"--ssp {args.ssp}: no such file")
+    fixed = _set_pairs(args.set)
+    scenario = args.scenario
+    if args.ssp:                         # the loop of the SSP's set, --set on top
+        from . import ssp
+        system = ssp.load(args.ssp)
+        base = ssp.read_set(system, args.parameter_set)
+        base.update(step=system.step, stop=system.stop)
+        fixed = dict(base, **fixed)
+        scenario = ssp.DEFAULT_SET       # every value comes from the set: only a base
+    try:
+        problem = tune.make_problem(scenario, args.vary, fixed, args.objective,
+                                    args.max_peak_u, args.max_tv, args.guaranteed,
+                                    args.budget, args.seed)
+        check_parameters(problem.values({}))
+        t0 = time.perf_counter()
+        rows = tune.search(problem, args.out, engine, args.ssp, args.workers,
+                           args.scheduler, args.resume)
+        seconds = time.perf_counter() - t0
+    except (tune.TuneError, campaign.SpecError) as exc:
+        raise UsageError(str(exc)) from None
+    found = tune.best(problem, rows)
+    start = tune_report.start_metrics(problem)
+    fmu, path = None, args.ssp
+    if found:
+        values = problem.values(tune.varied_of(problem, found[1]))
+        tune_report.write_best_ssv(args.out, values)
+        if not args.no_fmu_check:
+            from . import engines
+            path = args.ssp or engines.built_ssp(log=lambda s: print(s, file=sys.stderr))
+            fmu = tune_report.fmu_check(values, path)
+    tune_report.convergence_figure(os.path.join(args.out, "convergence.png"), problem, rows)
+    tune_report.summary(args.out, problem, rows, found, start, fmu, seconds, engine, path)
+    if not found:
+        print(f"fxsmc: no setting of {len(rows)} evaluations met the constraints "
+              f"-> {args.out}/runs.csv, summary.md", file=sys.stderr)
+        return 1
+    i, row = found
+    best = tune.varied_of(problem, row)
+    print(f"best of {len(rows)} evaluations (evaluation {i}, {seconds:.0f} s): "
+          f"IAE {float(row['IAE']):.4f}  ISE {float(row['ISE']):.4f}  peak |u| "
+          f"{float(row['peak_u']):.2f}  TV(u) {float(row['u_total_variation']):.4g}"
+          + (f"  (fmpy: IAE {fmu['IAE']:.4f}, peak |u| {fmu['peak_u']:.2f})" if fmu else ""))
+    print("  " + "  ".join(f"{n} = {v:.6g}" for n, v in best.items()))
+    print(f"  {tune.set_args(best)}")
+    print(f"-> {args.out}/best.ssv, summary.md, convergence.png, runs.csv")
 
 
 def cmd_bench(args):
@@ -389,6 +445,32 @@ def build_parser():
     campaign_opts(s)
     s.set_defaults(func=cmd_study)
 
+    s = sub.add_parser("tune", help="search the law's gains (CMA-ES on Dask) for the lowest "
+                       "IAE, ISE or TV(u) under limits on peak |u|, TV(u) and the theorem's "
+                       "conditions: DIR/best.ssv, summary.md, convergence.png, runs.csv")
+    s.add_argument("--scenario", help="the loop to tune (see 'fxsmc scenarios')")
+    s.add_argument("--ssp", metavar="PATH", help="instead: the loop of this SSP's parameter "
+                   "set; best.ssv is added to it and re-checked on it")
+    s.add_argument("--parameter-set", metavar="NAME", help="with --ssp: the set to start from")
+    s.add_argument("--set", action="append", metavar="NAME=VALUE", help="fix a parameter "
+                   "(a default gain that is --set is not searched)")
+    s.add_argument("--objective", default="IAE", choices=("IAE", "ISE", "TV", "peak_u"),
+                   help="what to minimise (default IAE)")
+    s.add_argument("--max-peak-u", type=float, metavar="U", help="limit on peak |u| [N m]")
+    s.add_argument("--max-tv", type=float, metavar="X", help="limit on the total variation "
+                   "of u")
+    s.add_argument("--guaranteed", action="store_true", help="only settings for which "
+                   "Theorem 3.6's conditions hold (its T_max is guaranteed)")
+    s.add_argument("--vary", action="append", metavar="NAME=LO:HI", help="search NAME in "
+                   "[LO, HI], log space (repeatable); default: lambda1, lambda2, k3 in "
+                   "0.1:100, sigma in 0.01:0.99, gamma in 0.01:1000")
+    s.add_argument("--budget", type=int, required=True, metavar="N", help="closed-loop "
+                   "evaluations")
+    s.add_argument("--seed", type=int, default=0, help="seed of the search (default 0)")
+    s.add_argument("--no-fmu-check", action="store_true", help="skip re-running the best "
+                   "setting on the FMU engine (fmpy)")
+    campaign_opts(s)
+    s.set_defaults(func=cmd_tune, engine=None)
     s = sub.add_parser("golden", help="write the golden reference trace of every scenario "
                        "(in-process engine) with its options file")
     s.add_argument("--out", default="tests/reference", metavar="DIR",

@@ -130,12 +130,42 @@ def ssd_document(parameter_set=DEFAULT_SET, step=1e-3, stop=10.0):
     return '<?xml version="1.0" encoding="UTF-8"?>\n' + _indent(root) + "\n"
 
 
+def parameter_set_files(name, values):
+    """{file name: text}: the SSV file(s) of the parameter set `name` holding `values` (a
+    scenario's resolved values), as `load` finds them and `--parameter-set name` reads."""
+    return {f"{name}.ssv": ssv_document(name, values)}
+
+
 def sources():
     """{file name: text} of ssp/: the SSD and one SSV per scenario."""
     files = {SSD_NAME: ssd_document()}
     for name in scenarios.SCENARIOS:
-        files[f"{name}.ssv"] = ssv_document(name, scenarios.values(name))
+        files.update(parameter_set_files(name, scenarios.values(name)))
     return files
+
+
+def add_parameter_set(path, name, values):
+    """Put the parameter set `name` (`values`) into the SSP at `path`, an .ssp archive or a
+    folder, replacing a set of that name: `fxsmc simulate --ssp PATH --parameter-set NAME`
+    then runs it. Returns the files' names."""
+    path = Path(path)
+    files = parameter_set_files(name, values)
+    if path.is_dir():
+        for f, text in files.items():
+            (path / f).write_text(text)
+        return list(files)
+    # Rewrite the archive without the old entries (a zip cannot replace a member in place),
+    # then swap it in: a reader never sees half an archive.
+    tmp = path.with_name(path.name + ".tmp")
+    with zipfile.ZipFile(path) as old, zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
+        for info in old.infolist():
+            if info.filename not in files:
+                z.writestr(info, old.read(info.filename))
+        for f, text in files.items():
+            z.writestr(zipfile.ZipInfo(f, (2026, 1, 1, 0, 0, 0)), text)
+    os.replace(tmp, path)
+    _EXTRACTED.pop(str(path.resolve()), None)          # unpack the new one on next use
+    return list(files)
 
 
 def write_sources(directory):
