@@ -242,18 +242,17 @@ def cmd_tune(args):
     if args.ssp and not os.path.exists(args.ssp):
         raise UsageError(f"--ssp {args.ssp}: no such file")
     fixed = _set_pairs(args.set)
-    scenario = args.scenario
+    scenario, base = args.scenario, None
     if args.ssp:                         # the loop of the SSP's set, --set on top
         from . import ssp
         system = ssp.load(args.ssp)
         base = ssp.read_set(system, args.parameter_set)
         base.update(step=system.step, stop=system.stop)
-        fixed = dict(base, **fixed)
         scenario = ssp.DEFAULT_SET       # every value comes from the set: only a base
     try:
         problem = tune.make_problem(scenario, args.vary, fixed, args.objective,
                                     args.max_peak_u, args.max_tv, args.guaranteed,
-                                    args.budget, args.seed)
+                                    args.budget, args.seed, base)
         check_parameters(problem.values({}))
         t0 = time.perf_counter()
         rows = tune.search(problem, args.out, engine, args.ssp, args.workers,

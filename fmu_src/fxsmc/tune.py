@@ -56,7 +56,8 @@ class Problem:
     guaranteed: bool = False
     budget: int = 100
     seed: int = 0
-    fixed: dict = field(default_factory=dict)   # values on top of the scenario (--set, SSV)
+    fixed: dict = field(default_factory=dict)   # values on top of the scenario (SSV, --set);
+                                                # the searched ones are the start point
 
     def values(self, varied):
         return scenarios.values(self.scenario, **dict(self.fixed, **varied))
@@ -116,8 +117,10 @@ def parse_range(text):
 
 
 def make_problem(scenario, varies=(), fixed=None, objective="IAE", max_peak_u=None,
-                 max_tv=None, guaranteed=False, budget=100, seed=0):
-    """A checked Problem; TuneError (or ParameterError) on bad input."""
+                 max_tv=None, guaranteed=False, budget=100, seed=0, base=None):
+    """A checked Problem; TuneError (or ParameterError) on bad input. fixed: the user's
+    --set (a default gain set there is not searched); base: values under them (an SSV's),
+    the searched gains' start among them."""
     fixed = dict(fixed or {})
     if budget < 1:
         raise TuneError(f"--budget {budget}: must be >= 1")
@@ -138,7 +141,7 @@ def make_problem(scenario, varies=(), fixed=None, objective="IAE", max_peak_u=No
     if not ranges:
         raise TuneError("nothing to tune: every default gain is --set; give --vary")
     problem = Problem(scenario, ranges, objective, max_peak_u, max_tv, guaranteed, budget,
-                      seed, fixed)
+                      seed, dict(base or {}, **fixed))
     base = problem.values({})                    # a bad scenario or --set fails here
     if base["controller"] in ("li", "liu") and not varies:
         raise TuneError(f"the default search is over the proposed law's gains; the loop runs "
@@ -289,7 +292,10 @@ def search(problem, out, engine=ENGINE, ssp=None, workers=None, scheduler=None,
                     es.tell(xs, [fitness(problem, rows[i])[0] for i, _ in batch])
     finally:
         table.close()
-    return [rows[i] for i in range(problem.budget)]
+    # as recorded (text), in evaluation order: a resumed run returns what a whole one does
+    with open(runs_path, newline="") as fh:
+        recorded = {int(r["run"].split("-")[0]): r for r in csv.DictReader(fh)}
+    return [recorded[i] for i in range(problem.budget)]
 
 
 def _add(table, key, varied, result):

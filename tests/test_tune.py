@@ -1,0 +1,144 @@
+"""fxsmc tune: bad input, reproducibility, resume after a cut, constraints, best.ssv via SSP."""
+import csv
+import json
+import math
+import shutil
+
+import pytest
+
+from fxsmc import bounds, tune
+from fxsmc.cli import main
+
+SHORT = {"stop": 0.5}            # short loops: the search logic is what is tested
+
+
+@pytest.fixture(scope="module")
+def scheduler():
+    """One 2-worker LocalCluster for the module (starting one per test costs seconds)."""
+    from distributed import LocalCluster
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=None, silence_logs=40) as cluster:
+        yield cluster.scheduler_address
+
+
+def read(path):
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def by_index(rows):
+    return sorted(rows, key=lambda r: int(r["run"].split("-")[0]))
+
+
+@pytest.mark.parametrize("args,message", [
+    (["--scenario", "nope"], "unknown scenario 'nope'"),
+    (["--budget", "0"], "--budget 0: must be >= 1"),
+    (["--vary", "lambda1=5:1"], "empty range"),
+    (["--vary", "lambda1=2:2"], "empty range"),
+    (["--vary", "nope=1:2"], "unknown parameter 'nope'"),
+    (["--vary", "q0=1:2"], "not a gain"),
+    (["--vary", "sigma=0.1:1.5"], "sigma = 1.5: must be in (0, 1)"),
+    (["--vary", "lambda1=1"], "expected NAME=LO:HI"),
+    (["--max-peak-u", "0"], "--max-peak-u 0.0: must be finite and > 0"),
+    (["--set", "sigma=0.5", "--vary", "sigma=0.1:0.9"], "sigma: both --set and --vary"),
+    (["--set", "nope=1"], "unknown parameter 'nope'"),
+])
+def test_bad_input_is_one_line_exit_2(tmp_path, capsys, args, message):
+    base = {"--scenario": "example1-case1", "--budget": "5"}
+    argv = ["tune", "--out", str(tmp_path / "t")]
+    for k, v in base.items():
+        if k not in args:
+            argv += [k, v]
+    assert main(argv + args) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1
+    assert not (tmp_path / "t").exists()
+
+
+def problem(**kw):
+    opts = dict(objective="IAE", max_peak_u=60.0, budget=24, seed=3, fixed=SHORT)
+    opts.update(kw)
+    return tune.make_problem("example1-case1", **opts)
+
+
+def test_same_seed_same_result_other_seed_another(tmp_path, scheduler):
+    a = tune.search(problem(), tmp_path / "a", scheduler=scheduler)
+    b = tune.search(problem(), tmp_path / "b", scheduler=scheduler)
+    c = tune.search(problem(seed=4), tmp_path / "c", scheduler=scheduler)
+    assert len(a) == 24 and sum(r["status"] == "ok" for r in a) > 12
+    # the rows arrive in any order; by evaluation index the files are the same
+    assert by_index(read(tmp_path / "a" / "runs.csv")) == by_index(
+        read(tmp_path / "b" / "runs.csv"))
+    assert tune.best(problem(), a) == tune.best(problem(), b)
+    assert [r["lambda1"] for r in a] != [r["lambda1"] for r in c]
+
+
+def test_resume_after_a_cut_repeats_nothing(tmp_path, scheduler):
+    whole = tmp_path / "whole"
+    tune.search(problem(), whole, scheduler=scheduler)
+    lines = (whole / "runs.csv").read_text().splitlines(keepends=True)
+    assert len(lines) == 1 + 24
+    cut = tmp_path / "cut"
+    cut.mkdir()
+    shutil.copy(whole / "tune.json", cut)
+    # killed while writing row 14 of the file: 13 whole rows and half a line
+    (cut / "runs.csv").write_text("".join(lines[:14]) + lines[14][:20])
+    rows = tune.search(problem(), cut, scheduler=scheduler, resume=True)
+    again = (cut / "runs.csv").read_text().splitlines(keepends=True)
+    assert again[:14] == lines[:14]                       # kept as they were
+    assert len(again) == 1 + 24                           # 11 new rows: nothing repeated
+    keys = [r["run"] for r in read(cut / "runs.csv")]
+    assert len(set(keys)) == 24                           # nothing lost, no duplicate
+    assert by_index(read(cut / "runs.csv")) == by_index(read(whole / "runs.csv"))
+    assert rows == by_index(read(whole / "runs.csv"))
+    assert tune.best(problem(), rows) == tune.best(problem(), by_index(read(whole / "runs.csv")))
+    # a resume of a finished run evaluates nothing
+    tune.search(problem(), cut, scheduler=scheduler, resume=True)
+    assert (cut / "runs.csv").read_text().splitlines(keepends=True) == again
+
+
+def test_resume_refuses_another_problem(tmp_path, scheduler):
+    tune.search(problem(budget=8), tmp_path / "r", scheduler=scheduler)
+    with pytest.raises(tune.TuneError, match="another problem"):
+        tune.search(problem(budget=8, seed=9), tmp_path / "r", scheduler=scheduler,
+                    resume=True)
+
+
+def test_constraints_hold_for_the_best(tmp_path, scheduler):
+    p = problem(budget=32)
+    rows = tune.search(p, tmp_path / "c", scheduler=scheduler)
+    i, row = tune.best(p, rows)
+    assert float(row["peak_u"]) <= 60.0
+    # the limit bites: some evaluated settings broke it, and the best is the lowest IAE of
+    # those that kept it
+    assert any(float(r["peak_u"]) > 60.0 for r in rows if r["status"] == "ok")
+    assert float(row["IAE"]) == min(float(r["IAE"]) for r in rows
+                                    if r["status"] == "ok" and float(r["peak_u"]) <= 60.0)
+    # --guaranteed: settings that break Theorem 3.6's conditions are rejected unrun
+    g = problem(budget=64, max_peak_u=None, guaranteed=True)
+    rows = tune.search(g, tmp_path / "g", scheduler=scheduler)
+    assert any(r["status"] == "rejected" for r in rows)
+    _, row = tune.best(g, rows)
+    values = g.values(tune.varied_of(g, row))
+    assert {b.name: b for b in bounds.compute(values, bounds.disturbance_bound(values))}[
+        "T_max"].guaranteed
+
+
+def test_cli_best_ssv_runs_through_the_ssp(tmp_path, fmus, capsys):
+    ssp_copy = tmp_path / "ClosedLoop.ssp"
+    shutil.copy(fmus["ClosedLoop"], ssp_copy)
+    out = tmp_path / "t"
+    assert main(["tune", "--set", "stop=0.5",
+                 "--max-peak-u", "60", "--budget", "16", "--workers", "1", "--ssp",
+                 str(ssp_copy), "--parameter-set", "example1-case1", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "best of 16 evaluations" in printed and "--set lambda1=" in printed
+    for f in ("best.ssv", "summary.md", "convergence.png", "runs.csv"):
+        assert (out / f).is_file()
+    best = tune.best(problem(budget=16, seed=0), read(out / "runs.csv"))[1]
+    assert main(["simulate", "--ssp", str(ssp_copy), "--parameter-set", "best", "--engine",
+                 "fmpy", "--stop", "0.5", "--out", str(tmp_path / "sim")]) == 0
+    m = json.loads((tmp_path / "sim" / "metrics.json").read_text())
+    # the FMU engine equals the in-process loop bit for bit (README, test_ssp)
+    assert m["IAE"] == float(best["IAE"]) and m["peak_u"] == float(best["peak_u"])
+    assert math.isfinite(m["IAE"])
