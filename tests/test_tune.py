@@ -142,3 +142,11 @@ def test_cli_best_ssv_runs_through_the_ssp(tmp_path, fmus, capsys):
     # the FMU engine equals the in-process loop bit for bit (README, test_ssp)
     assert m["IAE"] == float(best["IAE"]) and m["peak_u"] == float(best["peak_u"])
     assert math.isfinite(m["IAE"])
+
+
+def test_front_keeps_the_points_nothing_beats():
+    from fxsmc.pareto import front
+    pts = [{"peak_u": u, "IAE": e} for u, e in
+           ((10, 1.0), (20, 0.5), (15, 0.8), (30, 0.6), (40, 0.2), (20, 0.4), (5, 2.0))]
+    assert [(p["peak_u"], p["IAE"]) for p in front(pts)] == [
+        (5, 2.0), (10, 1.0), (15, 0.8), (20, 0.4), (40, 0.2)]

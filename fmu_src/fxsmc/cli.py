@@ -224,6 +224,15 @@ def cmd_sweep(args):
 def cmd_study(args):
     from . import studies
     _campaign_opts(args)
+    if args.name == "pareto":
+        from . import pareto
+        if args.engine != "inprocess":
+            raise UsageError("study pareto runs its tunes on the tune's engine (no --engine)")
+        facts = pareto.run(args.out, args.workers, args.scheduler, args.resume,
+                           log=lambda s: print(s, file=sys.stderr))
+        print(json.dumps({k: v for k, v in facts.items()}, indent=2, default=str))
+        print(f"-> {args.out}/report.md, pareto.png, front.csv, bounds.csv")
+        return
     rows, facts = studies.run_study(args.name, args.out, args.workers, args.scheduler,
                                     args.engine, args.resume)
     print(json.dumps(facts, indent=2, default=str))
@@ -438,9 +447,10 @@ def build_parser():
     campaign_opts(s)
     s.set_defaults(func=cmd_sweep)
 
-    s = sub.add_parser("study", help="one of the three documented studies: fixed-time, "
-                       "robustness, tradeoff")
-    s.add_argument("name", choices=("fixed-time", "robustness", "tradeoff"))
+    s = sub.add_parser("study", help="one of the documented studies: fixed-time, "
+                       "robustness, tradeoff (a grid), pareto (the IAE / peak |u| front by "
+                       "tunes)")
+    s.add_argument("name", choices=("fixed-time", "robustness", "tradeoff", "pareto"))
     campaign_opts(s)
     s.set_defaults(func=cmd_study)
 

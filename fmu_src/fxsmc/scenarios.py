@@ -19,6 +19,14 @@ SCENARIOS = {
                     {"q0": -1.0, "controller": "li"}),
     "example2-liu": ("Example 2: Liu's controller (Table 1) from case 1",
                      {"q0": -1.0, "controller": "liu"}),
+    # `fxsmc tune --scenario example1-case1 --objective IAE --max-peak-u 138.56607152980953
+    # --max-tv 166.69222662740296 --budget 500` (the paper's gains' peak |u| and TV(u)),
+    # its best rounded to two digits and run again: IAE 0.278 against 0.313, peak |u| 130.7
+    # and TV(u) 161.6 against 138.6 and 166.7. Theorem 3.6 does not hold for it (gamma*k2).
+    "example1-tuned": ("Example 1, case 1 with tuned gains: lower IAE than the paper's at "
+                       "less peak |u| and TV(u); not guaranteed by Theorem 3.6",
+                       {"q0": -1.0, "lambda1": 5.4, "lambda2": 4.1, "sigma": 0.09,
+                        "k3": 1.75, "gamma": 0.01}),
 }
 
 
