@@ -59,7 +59,9 @@ def front(points):
 
 def measured_times(values):
     """The closed loop's measured times beside Theorem 3.5/3.6's bounds, for one setting:
-    [(bound name, bound [s], measured [s] or None if it ends outside, what is measured)]."""
+    [(bound, bound [s], measured [s] or None if it ends outside, verdict)]. Measured: the
+    first sample from which on |d - d_hat| <= alpha*sigma_obs (T_obs), |S| <= sigma (t_r),
+    |e1| < sigma (t_r + t_s), and also |e2| < sigma + lambda1*Phi(sigma) (T_max)."""
     trace = simulate.run(values)
     t, sigma = trace["time"], values["sigma"]
     b = {x.name: x for x in bounds.compute(values, bounds.disturbance_bound(values))}
@@ -70,11 +72,19 @@ def measured_times(values):
     e2_band = sigma + values["lambda1"] * Phi(sigma, values["k3"]).value(sigma)
     e2 = metrics.settling_time(t, trace["e2"], e2_band)
     both = None if e1 is None or e2 is None else max(e1, e2)
-    return [("T_obs", b["T_obs"].value, obs, "|d - d_hat| <= alpha*sigma_obs from then on"),
-            ("t_r", b["t_r"].value, reach, "|S| <= sigma from then on"),
-            ("t_r + t_s", b["t_r"].value + b["t_s"].value, e1, "|e1| < sigma from then on"),
-            ("T_max", b["T_max"].value, both,
-             f"|e1| < sigma and |e2| < {e2_band:.4g} from then on")]
+    rows = [("T_obs", b["T_obs"].value, obs), ("t_r", b["t_r"].value, reach),
+            ("t_r + t_s", b["t_r"].value + b["t_s"].value, e1), ("T_max", b["T_max"].value, both)]
+    return [(name, bound, meas, verdict(bound, meas, values["stop"]))
+            for name, bound, meas in rows]
+
+
+def verdict(bound, measured, stop):
+    """'held' (measured <= bound), 'above' (a finding: measured later than the bound, or
+    still outside at the end of a run that lasts past the bound) or 'beyond the run' (the
+    bound is later than the run's end and the band is not reached: nothing to compare)."""
+    if measured is None:
+        return "above" if bound < stop else "beyond the run"
+    return "held" if measured <= bound else "above"
 
 
 def _points(rows, problem, source):
@@ -137,8 +147,8 @@ def _facts(points, free, held, others, checks):
     at_208 = _best_under(points, 208.0)
     g = [p for p in points if p["guaranteed"]]
     min_g = min(g, key=lambda p: p["peak_u"]) if g else None
-    above = [(p, name, bound, meas) for p, rows in checks for name, bound, meas, _ in rows
-             if meas is None or meas > bound]
+    above = [(p, name, bound, meas) for p, rows in checks for name, bound, meas, v in rows
+             if v == "above"]
     return {"points": len(points), "free_front": len(free), "guaranteed_front": len(held),
             "guaranteed_points": len(g), "others": others,
             "best_at_208": at_208, "best_at_li_peak": at_li,
@@ -164,12 +174,11 @@ def _write_front(path, free, held, names):
 def _write_checks(path, checks, names):
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(names + ["IAE", "peak_u", "bound", "bound_s", "measured_s", "above"])
+        w.writerow(names + ["IAE", "peak_u", "bound", "bound_s", "measured_s", "verdict"])
         for p, rows in checks:
-            for name, bound, meas, _ in rows:
+            for name, bound, meas, v in rows:
                 w.writerow([repr(p[n]) for n in names] + [repr(p["IAE"]), repr(p["peak_u"]),
-                           name, repr(bound), "" if meas is None else repr(meas),
-                           meas is None or meas > bound])
+                           name, repr(bound), "" if meas is None else repr(meas), v])
 
 
 def _fmt(p, names=("lambda1", "lambda2", "sigma", "k3", "gamma")):
@@ -201,15 +210,17 @@ def _report(path, facts, checks, names):
               f"measured times above their bound: {facts['above_bound']} "
               f"({facts['above_by_bound']})", "",
               "Per setting: bound / measured time [s] (measured: from then on, at the "
-              "1 ms samples; **above** marks a measured time above its bound).", "",
+              "1 ms samples; never: still outside at the end of the 10 s run; **above** "
+              "marks a measured time above its bound).", "",
               "| " + " | ".join(names) + " | IAE | peak |u| | T_obs | t_r | t_r + t_s | T_max |",
               "|" + "---|" * (len(names) + 6)]
     for p, rows in checks:
         cells = []
-        for name, bound, meas, _ in rows:
+        for name, bound, meas, v in rows:
             m = "never" if meas is None else f"{meas:.3g}"
-            cells.append(f"{bound:.3g} / {m}" + (" **above**" if meas is None or meas > bound
-                                                  else ""))
+            cells.append(f"{bound:.3g} / {m}" + {"above": " **above**",
+                                                 "beyond the run": " (bound beyond the run)"
+                                                 }.get(v, ""))
         lines.append("| " + " | ".join(f"{p[n]:.4g}" for n in names) +
                      f" | {p['IAE']:.4f} | {p['peak_u']:.1f} | " + " | ".join(cells) + " |")
     lines.append("\n![front](pareto.png)\n")
@@ -231,8 +242,9 @@ def figure(path, points, free, held, others):
     if held:
         ax.step([p["peak_u"] for p in held], [p["IAE"] for p in held], "-", where="post",
                 color="C2", lw=1.8, label="front with the guarantee (Thm 3.6)")
-    for (label, m), marker in zip(others.items(), ("*", "x", "P")):
-        ax.plot(m["peak_u"], m["IAE"], marker, ms=13, mew=2, label=label)
+    for (label, m), (marker, color) in zip(others.items(), (("*", "C3"), ("x", "C1"),
+                                                            ("P", "k"))):
+        ax.plot(m["peak_u"], m["IAE"], marker, color=color, ms=13, mew=2, label=label)
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("peak |u| [N m]")
