@@ -150,3 +150,28 @@ def test_front_keeps_the_points_nothing_beats():
            ((10, 1.0), (20, 0.5), (15, 0.8), (30, 0.6), (40, 0.2), (20, 0.4), (5, 2.0))]
     assert [(p["peak_u"], p["IAE"]) for p in front(pts)] == [
         (5, 2.0), (10, 1.0), (15, 0.8), (20, 0.4), (40, 0.2)]
+
+
+@pytest.mark.parametrize("bound,measured,verdict", [
+    (0.5, 0.1, "held"), (0.5, 0.5, "held"), (0.5, 0.6, "above"),
+    (0.5, None, "above"),                 # still outside at the end, bound inside the run
+    (20.0, None, "beyond the run"),       # the bound is after the 10 s run: no comparison
+])
+def test_measured_time_against_its_bound(bound, measured, verdict):
+    from fxsmc.pareto import verdict as judge
+    assert judge(bound, measured, 10.0) == verdict
+
+
+def test_measured_times_of_a_guaranteed_setting():
+    """A setting of the guaranteed front: every theorem's time holds, and the measurement
+    follows the trace (the first sample from which |S| <= sigma stays)."""
+    from fxsmc import metrics, scenarios, simulate
+    from fxsmc.pareto import measured_times
+    g = dict(lambda1=98.15, lambda2=52.8, sigma=0.03539, k3=0.1528, gamma=640.9)
+    values = scenarios.values("example1-case1", **g)
+    assert tune.guarantee(values)[0]
+    rows = {name: (bound, meas, v) for name, bound, meas, v in measured_times(values)}
+    assert all(v == "held" for _, _, v in rows.values()), rows
+    tr = simulate.run(values)
+    assert rows["t_r"][1] == metrics.settling_time(tr["time"], tr["S"], values["sigma"])
+    assert rows["T_max"][1] >= rows["t_r + t_s"][1]
