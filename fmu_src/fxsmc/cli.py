@@ -463,16 +463,17 @@ def build_parser():
     s.add_argument("--parameter-set", metavar="NAME", help="with --ssp: the set to start from")
     s.add_argument("--set", action="append", metavar="NAME=VALUE", help="fix a parameter "
                    "(a default gain that is --set is not searched)")
-    s.add_argument("--objective", default="IAE", choices=("IAE", "ISE", "TV", "peak_u"),
-                   help="what to minimise (default IAE)")
+    from .tune import DEFAULT_RANGES, ENGINE, OBJECTIVES
+    s.add_argument("--objective", default="IAE", choices=tuple(OBJECTIVES),
+                   help="what to minimise (default IAE; TV: the total variation of u)")
     s.add_argument("--max-peak-u", type=float, metavar="U", help="limit on peak |u| [N m]")
     s.add_argument("--max-tv", type=float, metavar="X", help="limit on the total variation "
                    "of u")
     s.add_argument("--guaranteed", action="store_true", help="only settings for which "
                    "Theorem 3.6's conditions hold (its T_max is guaranteed)")
     s.add_argument("--vary", action="append", metavar="NAME=LO:HI", help="search NAME in "
-                   "[LO, HI], log space (repeatable); default: lambda1, lambda2, k3 in "
-                   "0.1:100, sigma in 0.01:0.99, gamma in 0.01:1000")
+                   "[LO, HI], log space (repeatable); default: " + ", ".join(
+                       f"{n}={lo:g}:{hi:g}" for n, (lo, hi) in DEFAULT_RANGES.items()))
     s.add_argument("--budget", type=int, required=True, metavar="N", help="closed-loop "
                    "evaluations")
     s.add_argument("--seed", type=int, default=0, help="seed of the search (default 0)")
@@ -480,6 +481,12 @@ def build_parser():
                    "setting on the FMU engine (fmpy)")
     campaign_opts(s)
     s.set_defaults(func=cmd_tune, engine=None)
+    for action in s._actions:                  # what the shared options mean for a tune
+        if action.dest == "engine":
+            action.help = f"what runs the evaluations (default {ENGINE})"
+        if action.dest == "resume":
+            action.help = ("continue a killed tune: re-tell the evaluations in DIR/runs.csv "
+                           "in order, then run the rest")
     s = sub.add_parser("golden", help="write the golden reference trace of every scenario "
                        "(in-process engine) with its options file")
     s.add_argument("--out", default="tests/reference", metavar="DIR",
