@@ -244,8 +244,8 @@ def execute(out, scenario, varies, fixed=None, samples=1, seed=0, engine=None,
     """Run a campaign on Dask (a LocalCluster, or `scheduler`); returns the rows of
     runs.csv. Runs already in runs.csv are skipped with resume=True. engine None: the
     default_engine(). `plan`: the runs ([{name: value}]) when they are not the product of
-    `varies` (e.g. paired values). Runs go to the workers in batches (batch_size); each row is still
-    written as its batch arrives, and a failed run is still its own failed row."""
+    `varies` (e.g. paired values). Runs go to the workers in batches (batch_size); each row
+    is still written as its batch arrives, and a failed run is still its own failed row."""
     engine = engine or default_engine()
     log = log or (lambda s: print(s, file=sys.stderr, flush=True))
     fixed = dict(fixed or {})
@@ -258,34 +258,48 @@ def execute(out, scenario, varies, fixed=None, samples=1, seed=0, engine=None,
     table = Table(os.path.join(out, "runs.csv"), names, resume)
     todo = [(run_key(i, r), r) for i, r in enumerate(plan)]
     todo = [(k, r) for k, r in todo if k not in table.done]
-    ssp_path = library = None
-    if engine == "native":
-        from . import cbuild
-        library = str(cbuild.ensure(log=log))      # built once, before the workers start
-    elif engine != "inprocess":
-        from .engines import built_ssp
-        ssp_path = str(built_ssp())                # built once, before the workers start
+    resources = prepare(engine, log)
     progress = Progress(len(todo), f"{label} ({engine} engine)")
     try:
         if todo:
             with _client(scheduler, workers) as client:
-                n_workers = sum(client.nthreads().values()) or 1
-                size = batch_size(engine, len(todo), n_workers)
-                log(f"{label}: {len(todo)} runs on the {engine} engine, {n_workers} "
-                    f"worker(s), {size} run(s) per task")
-                batches = [todo[i:i + size] for i in range(0, len(todo), size)]
-                futures = [client.submit(run_batch, scenario, fixed, b, engine, ssp_path,
-                                         library, key=f"runs-{b[0][0]}-{len(b)}", pure=False,
-                                         retries=2) for b in batches]
-                from distributed import as_completed
-                for fut in as_completed(futures):
-                    for k, r, result in fut.result():
-                        table.add(k, r, result)
-                        progress.update(result["status"] != "ok")
+                for k, r, result in evaluate(client, scenario, fixed, todo, engine,
+                                             resources, label, log):
+                    table.add(k, r, result)
+                    progress.update(result["status"] != "ok")
     finally:
         table.close()
     with open(table.path, newline="") as fh:
         return list(csv.DictReader(fh))
+
+
+def prepare(engine, log=None):
+    """What the workers of `engine` need, built once before they start: (ssp, library), the
+    FMU engines' SSP or the native engine's library (None where not needed)."""
+    if engine == "native":
+        from . import cbuild
+        return None, str(cbuild.ensure(log=log))
+    if engine != "inprocess":
+        from .engines import built_ssp
+        return str(built_ssp()), None
+    return None, None
+
+
+def evaluate(client, scenario, fixed, todo, engine, resources, label="runs", log=None):
+    """Run todo = [(key, varied)] on the Dask client in batches (batch_size); yields
+    (key, varied, row) as the batches complete. resources: prepare(engine)."""
+    log = log or (lambda s: print(s, file=sys.stderr, flush=True))
+    n_workers = sum(client.nthreads().values()) or 1
+    size = batch_size(engine, len(todo), n_workers)
+    log(f"{label}: {len(todo)} runs on the {engine} engine, {n_workers} worker(s), "
+        f"{size} run(s) per task")
+    batches = [todo[i:i + size] for i in range(0, len(todo), size)]
+    futures = [client.submit(run_batch, scenario, fixed, b, engine, *resources,
+                             key=f"{label}-{b[0][0]}-{len(b)}", pure=False, retries=2)
+               for b in batches]
+    from distributed import as_completed
+    for fut in as_completed(futures):
+        yield from fut.result()
 
 
 class _client:

@@ -111,7 +111,8 @@ def ssv_document(name, values, component):
 
 
 def ssv_documents(name, values):
-    """{file name: text} of a whole parameter set, one SSV per component."""
+    """{file name: text} of a whole parameter set `name` holding `values` (resolved), one SSV
+    per component, as `load` finds them and `--parameter-set name` reads."""
     return {ssv_name(name, comp): ssv_document(name, values, comp) for comp in COMPONENTS}
 
 
@@ -172,6 +173,30 @@ def sources():
     for name in scenarios.SCENARIOS:
         files.update(ssv_documents(name, scenarios.values(name)))
     return files
+
+
+def add_parameter_set(path, name, values):
+    """Put the parameter set `name` (`values`) into the SSP at `path`, an .ssp archive or a
+    folder, replacing a set of that name: `fxsmc simulate --ssp PATH --parameter-set NAME`
+    then runs it. Returns the files' names."""
+    path = Path(path)
+    files = ssv_documents(name, values)
+    if path.is_dir():
+        for f, text in files.items():
+            (path / f).write_text(text)
+        return list(files)
+    # Rewrite the archive without the old entries (a zip cannot replace a member in place),
+    # then swap it in: a reader never sees half an archive.
+    tmp = path.with_name(path.name + ".tmp")
+    with zipfile.ZipFile(path) as old, zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
+        for info in old.infolist():
+            if info.filename not in files:
+                z.writestr(info, old.read(info.filename))
+        for f, text in files.items():
+            z.writestr(zipfile.ZipInfo(f, (2026, 1, 1, 0, 0, 0)), text)
+    os.replace(tmp, path)
+    _EXTRACTED.pop(str(path.resolve()), None)          # unpack the new one on next use
+    return list(files)
 
 
 def write_sources(directory):
