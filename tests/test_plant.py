@@ -41,6 +41,17 @@ def test_disturbance_example1_and_right_continuity():
     assert d(6.0) == -1.0 and d(100.0) == -1.0
 
 
+def test_a_jump_a_rounding_ahead_of_a_communication_point_is_on_it():
+    """A summed clock (2000 steps of 1 ms) ends a rounding below 2 s: d there is the value
+    after the jump, as at 2.0; a jump a real time ahead (1 ns) is not passed yet."""
+    d = Disturbance("example1")
+    t = 0.0
+    for _ in range(2000):
+        t += 1e-3
+    assert t < 2.0 and d(t) == 0.5 * math.cos(t) + 2.0
+    assert d(2.0 - 1e-9) == 0.5 * math.cos(2.0 - 1e-9)
+
+
 def test_f_nominal_and_reference():
     p = Manipulator(2.0, 0.5, 3.0, Disturbance("none"), m_nominal=1.0, b_viscous_nominal=1.0,
                     n_nominal=1.0)

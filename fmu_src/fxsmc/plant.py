@@ -10,6 +10,11 @@ import math
 import random
 
 
+def margin(t):
+    """How close to a communication point t a jump of d counts as on it: rounding, not time."""
+    return 1e-12 * max(1.0, abs(t))
+
+
 class Disturbance:
     """d(t) as smooth pieces between jump times, so that integration can split at jumps."""
 
@@ -36,9 +41,12 @@ class Disturbance:
             self.pieces = tuple((lambda f: (lambda t: scale * f(t)))(f) for f in self.pieces)
 
     def piece(self, t):
-        """The smooth piece in force at t (right-continuous: a jump belongs to what follows)."""
+        """The smooth piece in force at t (right-continuous: a jump belongs to what follows).
+        A jump less than margin(t) ahead of t counts as passed: a master whose clock is a
+        sum of steps (OMSimulator: 2000 steps of 1 ms end a hair before 2 s) samples the
+        jump at the communication point it sits on, as advance integrates it."""
         i = 0
-        while i < len(self.jumps) and t >= self.jumps[i]:
+        while i < len(self.jumps) and t >= self.jumps[i] - margin(t):
             i += 1
         return self.pieces[i]
 
@@ -112,7 +120,7 @@ class Manipulator:
         end = t + h
         # Jumps that fall inside (t, end), with a margin so that rounding of t never makes a
         # step of ~1e-16 s out of a jump that sits on a communication point.
-        eps = 1e-12 * max(1.0, abs(end))
+        eps = margin(end)
         cuts = [j for j in self.d.jumps if t + eps < j < end - eps] + [end]
         a = t
         for c in cuts:

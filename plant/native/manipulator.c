@@ -20,10 +20,19 @@ int fx_disturbance_valid(const FxDisturbance *d)
     return d->kind >= FX_DISTURBANCE_NONE && d->kind <= FX_DISTURBANCE_EXAMPLE1 ? 0 : -1;
 }
 
+/* plant.margin: how close to a communication point t a jump counts as on it. */
+static double margin(double t)
+{
+    double a = fabs(t);
+    return 1e-12 * (a > 1.0 ? a : 1.0);
+}
+
+/* Disturbance.piece: a jump less than margin(t) ahead of t counts as passed (a master whose
+   clock is a sum of steps samples the jump at the communication point it sits on). */
 int fx_disturbance_piece(const FxDisturbance *d, double t)
 {
     int i = 0, n = n_jumps(d);
-    while (i < n && t >= example1_jumps[i])
+    while (i < n && t >= example1_jumps[i] - margin(t))
         i++;
     return i;
 }
@@ -103,12 +112,12 @@ static void rk4(const FxManipulator *p, int piece, double *q, double *qd, double
 void fx_manipulator_advance(const FxManipulator *p, double *q, double *qd, double t, double h,
                             double u)
 {
-    double end = t + h, eps, cuts[3], a, c, dt, abs_end = fabs(end), k_real;
+    double end = t + h, eps, cuts[3], a, c, dt, k_real;
     int n_cuts = 0, j, piece, n = n_jumps(&p->d);
     long k, i;
     /* Jumps inside (t, end), with a margin so that rounding of t never makes a step of
-       ~1e-16 s out of a jump that sits on a communication point: max(1.0, abs(end)). */
-    eps = 1e-12 * (abs_end > 1.0 ? abs_end : 1.0);
+       ~1e-16 s out of a jump that sits on a communication point. */
+    eps = margin(end);
     for (j = 0; j < n; j++)
         if (t + eps < example1_jumps[j] && example1_jumps[j] < end - eps)
             cuts[n_cuts++] = example1_jumps[j];
