@@ -52,8 +52,8 @@ SCALES = (1.0, -1.0, 0.3, 2.5, 0.0)
 @pytest.mark.parametrize("kind", KINDS)
 def test_disturbance_every_kind_and_scale(lib, kind):
     lib = lib[0]
-    times = [0.0, 1.0, 1.999999999999, 2.0 - 2e-13, 2.0 - 1e-12, 2.0, 2.0000000001, 3.3, 5.9999999, 6.0, 6.5, 10.0,
-             -0.5, 1e6]
+    times = [0.0, 1.0, 1.999999999999, 2.0 - 2e-13, 2.0 - 1e-12, 2.0, 2.0000000001, 3.3,
+             5.9999999, 6.0, 6.5, 10.0, -0.5, 1e6]
     times += [random.Random(1).uniform(0, 10) for _ in range(50)]
     for scale in SCALES:
         for a, w in ((1.0, 1.0), (-0.7, 3.1), (2.0, 0.0)):
