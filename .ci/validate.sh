@@ -6,7 +6,8 @@
 set -euo pipefail
 work=${1:-build/ci}
 refs=tests/reference
-sets="example1-case1 example1-case2 example1-case3 example2-proposed example2-li example2-liu"
+# every scenario has a golden trace and a parameter set of the SSP
+sets=$(python -c "from fxsmc import scenarios; print(' '.join(scenarios.SCENARIOS))")
 
 # 1. Build the FMUs and the SSP; check FMI compliance.
 fxsmc build --out "$work/out" > /dev/null

@@ -45,7 +45,7 @@ def test_validate_rejects_a_perturbed_gain_with_exit_1_and_a_plot(tmp_path, caps
                  "--time-tol", "2e-3"])
     out = capsys.readouterr().out
     assert code == 1
-    assert "e1         FAIL" in out and "0 passed, 2 failed" in out
+    assert "e1         FAIL" in out and "signals: 0 within tolerance, 2 outside" in out
     png = tmp_path / "perturbed_e1_tube.png"
     assert png.read_bytes()[:4] == b"\x89PNG"
 
@@ -56,7 +56,7 @@ def test_validate_accepts_the_unperturbed_run(tmp_path, capsys):
     assert main(["validate", str(res), "--reference",
                  "tests/reference/example1-case1.csv", "--abs-tol", "1e-9", "--rel-tol",
                  "1e-9"]) == 0
-    assert "9 passed, 0 failed" in capsys.readouterr().out
+    assert "signals: 9 within tolerance, 0 outside" in capsys.readouterr().out
 
 
 @pytest.mark.parametrize("content,message", [

@@ -204,7 +204,8 @@ def cmd_validate(args):
             line += f"; {r.worst:.3g} outside the tube at t = {r.worst_time:g} s -> {png}"
         print(line)
     failed = [r.name for r in rows if not r.passed]
-    print(f"{len(rows) - len(failed)} passed, {len(failed)} failed")
+    # Not "N passed, N failed": a CI reading closing lines must not take it for a test run.
+    print(f"signals: {len(rows) - len(failed)} within tolerance, {len(failed)} outside")
     return 1 if failed else 0
 
 
