@@ -527,9 +527,10 @@ int fx_model_step(FxModel *m, double t, char *msg, size_t size)
             return -1;
         m->retune_pending = 0;
     }
-    fx_format_number(tt, sizeof tt, t);
+    /* Numbers are formatted only on the way out of a failure: this runs at every step. */
     for (i = 0; i < sizeof inputs / sizeof inputs[0]; i++) {     /* check_inputs */
         if (!isfinite(v[inputs[i]])) {
+            fx_format_number(tt, sizeof tt, t);
             fx_format_number(a, sizeof a, v[inputs[i]]);
             append(msg, size, "input %s = %s at t = %s: must be finite",
                    fx_variables[inputs[i]].name, a, tt);
@@ -545,6 +546,7 @@ int fx_model_step(FxModel *m, double t, char *msg, size_t size)
             return -1;
         d_hat = m->obs.d_hat;
         if (!isfinite(d_hat)) {
+            fx_format_number(tt, sizeof tt, t);
             fx_format_number(a, sizeof a, d_hat);
             fx_format_number(b, sizeof b, m->obs.E);
             fx_format_number(c, sizeof c, m->obs.E_hat);
@@ -557,6 +559,7 @@ int fx_model_step(FxModel *m, double t, char *msg, size_t size)
     e2 = v[VR_qd] - v[VR_qd_ref];
     u = law_eval(&m->law, e1, e2, v[VR_qdd_ref], v[VR_f], m->b, d_hat, &S);
     if (!isfinite(S)) {
+        fx_format_number(tt, sizeof tt, t);
         fx_format_number(a, sizeof a, S);
         fx_format_number(b, sizeof b, e1);
         fx_format_number(c, sizeof c, e2);
@@ -566,6 +569,7 @@ int fx_model_step(FxModel *m, double t, char *msg, size_t size)
     }
     /* Before the limit: a law that overflows is broken whatever u_max hides. */
     if (!isfinite(u)) {
+        fx_format_number(tt, sizeof tt, t);
         fx_format_number(a, sizeof a, u);
         fx_format_number(b, sizeof b, S);
         append(msg, size, "u = %s at t = %s: the control law overflowed (S = %s)", a, tt, b);
