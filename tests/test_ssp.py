@@ -179,3 +179,20 @@ def test_libcosim_runs_an_unpacked_ssp_given_by_a_relative_path(fmus, tmp_path, 
     tr = engines.run(scenarios.values("example1-case1", stop=0.1), "libcosim", order="jacobi",
                      ssp="unpacked")
     assert len(tr["time"]) == 101 and np.all(np.isfinite(tr["u"]))
+
+
+def test_libcosim_reads_every_parameter_of_the_ssp_as_shipped(fmus):
+    """The SSP's own FMUs, as packed: libcosim lists every parameter of every component,
+    a choice as an Integer (libcosim 0.10 ignores FMI 2.0 Enumerations: a set choosing Li's
+    law would silently run the default), so nothing an SSV binds is ignored."""
+    from libcosimpy.CosimEnums import CosimVariableType
+    from libcosimpy.CosimExecution import CosimExecution
+    ssd = ssp.folder_of(fmus["ClosedLoop"]) / ssp.SSD_NAME
+    execution = CosimExecution.from_ssp_file(str(ssd))
+    kinds = {"enum": CosimVariableType.INTEGER, "real": CosimVariableType.REAL,
+             "bool": CosimVariableType.BOOLEAN}
+    for s in execution.slave_infos():
+        seen = {v.name.decode(): CosimVariableType(v.type)
+                for v in execution.slave_variables(s.index)}
+        rows = ssp.COMPONENTS[s.name.decode()][1]
+        assert {p.name: seen.get(p.name) for p in rows} == {p.name: kinds[p.kind] for p in rows}

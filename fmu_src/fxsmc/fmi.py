@@ -48,12 +48,15 @@ class UnitReal(Real):
         return node
 
 
-class EnumerationVariable(Integer):
-    """An FMI 2.0 Enumeration variable of a table row with choices (pythonfmu 0.7 has no
-    Enumeration): <Enumeration declaredType=... start=.../>, read and set through
-    fmi2GetInteger/fmi2SetInteger as pythonfmu does for an Integer (it is one here). The
-    face's attribute keeps the library's name of the choice; the value maps through the
-    row (Parameter.item_value / item_choice)."""
+class ChoiceVariable(Integer):
+    """An FMI 2.0 parameter of a table row with choices, declared as an Integer with
+    min = 1, max = N and a description that lists the items ("one of 1 (proposed), ...,
+    5 (liu)"): <Integer min=... max=... start=.../>, read and set through
+    fmi2GetInteger/fmi2SetInteger. Not an FMI 2.0 Enumeration: libcosim 0.10 ignores those
+    ("variable type not supported"), so a set choosing Li's law would silently run the
+    default; every FMI 2.0 importer reads an Integer. (FMI 3.0 FMUs, the native ones, keep
+    an Enumeration: its importers read it.) The face's attribute keeps the library's name of
+    the choice; the value maps through the row (Parameter.item_value / item_choice)."""
 
     def __init__(self, row, face, **kwargs):
         super().__init__(row.name, getter=lambda: row.item_value(getattr(face, row.name)),
@@ -63,23 +66,9 @@ class EnumerationVariable(Integer):
     def to_xml(self):
         node = super().to_xml()
         node.remove(node.find("Integer"))
-        SubElement(node, "Enumeration", declaredType=self.row.type_name,
+        SubElement(node, "Integer", min="1", max=str(len(self.row.choices)),
                    start=str(self.row.item_value(self.row.default)))
         return node
-
-
-def type_definitions(rows):
-    """<TypeDefinitions> with one SimpleType/Enumeration per row with choices, or None."""
-    rows = [p for p in rows if p.kind == "enum"]
-    if not rows:
-        return None
-    types = Element("TypeDefinitions")
-    for p in rows:
-        enum = SubElement(SubElement(types, "SimpleType", name=p.type_name,
-                                     description=p.description), "Enumeration")
-        for value, item, _, help in p.items:
-            SubElement(enum, "Item", name=item, value=str(value), description=help)
-    return types
 
 
 class Face(Fmi2Slave):
@@ -117,7 +106,7 @@ class Face(Fmi2Slave):
                       description=desc, setter=self._setter(p.name, p.name in tunable))
             if p.kind == "enum":
                 kw["setter"] = self._enum_setter(p, p.name in tunable)
-                var = EnumerationVariable(p, self, **kw)
+                var = ChoiceVariable(p, self, **kw)
             elif p.kind == "bool":
                 var = Boolean(p.name, **kw)
             else:
@@ -234,14 +223,9 @@ class Face(Fmi2Slave):
                            {k: str(e) for k, e in UNITS[name].items()})
             root.insert(index, units)
             index += 1
-        types = type_definitions([v.row for v in self.vars.values()
-                                  if isinstance(v, EnumerationVariable)])
-        if types is not None:
-            root.insert(index, types)
         root.remove(root.find("ModelStructure"))
         root.append(self.model_structure())
-        digest = hashlib.sha256((b"" if types is None else tostring(types))
-                                + tostring(root.find("ModelStructure"))
+        digest = hashlib.sha256(tostring(root.find("ModelStructure"))
                                 + tostring(root.find("ModelVariables"))
                                 + self.modelName.encode() + root.get("version", "").encode())
         root.set("guid", "{%s}" % uuid.UUID(bytes=digest.digest()[:16], version=5))

@@ -49,7 +49,8 @@ C_LAW_ORDER = ("proposed", "proposed-as-printed", "proposed-discontinuous", "li"
 class Variable:
     name: str
     vr: int
-    type: str               # Real | Boolean | Enumeration (set as Integer / Int64)
+    type: str               # Real | Boolean | Enumeration (a choice: FMI 2.0 Integer in
+                            # [1, N], FMI 3.0 Enumeration; set as Integer / Int64)
     causality: str          # parameter | input | output | independent
     variability: str        # fixed | tunable | continuous
     start: object
@@ -104,19 +105,16 @@ def _units(used, parent):
 
 
 def _type_definitions(root, vs, fmi_version):
-    """One enumeration type per table row with choices (FMI 2.0 SimpleType/Enumeration,
-    FMI 3.0 EnumerationType), items 1..N as the row maps them."""
+    """FMI 3.0: one EnumerationType per table row with choices, items 1..N as the row maps
+    them. FMI 2.0 declares a choice as an Integer in [1, N] instead (see fxsmc.fmi), so it
+    has no type definitions."""
     rows = [v.row for v in vs if v.type == "Enumeration"]
-    if not rows:
+    if not rows or fmi_version == 2:
         return
     types = SubElement(root, "TypeDefinitions")
     for p in rows:
-        if fmi_version == 2:
-            enum = SubElement(SubElement(types, "SimpleType", name=p.type_name,
-                                         description=p.description), "Enumeration")
-        else:
-            enum = SubElement(types, "EnumerationType", name=p.type_name,
-                              description=p.description)
+        enum = SubElement(types, "EnumerationType", name=p.type_name,
+                          description=p.description)
         for value, item, _, help in p.items:
             SubElement(enum, "Item", name=item, value=str(value), description=help)
 
@@ -163,8 +161,8 @@ def model_description_fmi2():
             SubElement(sv, "Real", ra)
         elif v.type == "Boolean":
             SubElement(sv, "Boolean", start="true" if v.start else "false")
-        else:
-            SubElement(sv, "Enumeration", declaredType=v.row.type_name, start=str(v.start))
+        else:                   # a choice: an Integer 1..N (fxsmc.fmi.ChoiceVariable)
+            SubElement(sv, "Integer", min="1", max=str(len(v.row.choices)), start=str(v.start))
     # No output depends directly on an input: outputs change only in doStep. They are
     # `exact` (zero until the first step), so FMI 2.0 asks for no InitialUnknowns.
     outputs = SubElement(SubElement(root, "ModelStructure"), "Outputs")

@@ -81,12 +81,13 @@ class Parameter:
     choice_help: tuple = ()  # one line per choice
 
     # -- enumerations: the one name <-> value mapping -------------------------------------
-    # The library works with the names; every FMU declares the row as an FMI Enumeration
-    # whose item values are 1..N in the order of `choices` (Modelica's convention), set
-    # through the Integer functions, and the SSVs carry those values as ssv:Integer.
+    # The library works with the names; the FMUs number the choices 1..N in the order of
+    # `choices` (Modelica's convention): an Integer with min 1, max N in FMI 2.0 (libcosim
+    # ignores FMI 2.0 Enumerations), an Enumeration of type_name in FMI 3.0, set through the
+    # Integer / Int64 functions; the SSVs carry those values as ssv:Integer.
     @property
     def type_name(self):
-        """The FMI SimpleType of an enumeration row: 'Controller' for 'controller'."""
+        """The FMI 3.0 EnumerationType of a row with choices: 'Controller' for 'controller'."""
         return self.name.capitalize()
 
     @property

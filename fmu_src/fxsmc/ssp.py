@@ -9,8 +9,9 @@ A parameter set (one scenario) is one SSV per component, `<set>.<component>.ssv`
 holding only the names that component has (ssv:ParameterSet name="<set>" in all three), so
 that no tool meets a name it cannot bind (OMSimulator logs an error for each). The SSD binds
 example1-case1's three files; choosing another set (--parameter-set NAME) rebinds the three
-together. Choices (controller, disturbance, reference) are FMI Enumerations in the FMUs and
-ssv:Integer item values here (1..N, fxsmc.parameters.Parameter.items): OMSimulator's SSV
+together. Choices (controller, disturbance, reference) are Integers 1..N in the FMI 2.0 FMUs
+(Enumerations in FMI 3.0) and ssv:Integer item values here (fxsmc.parameters.Parameter.items):
+every engine applies those (libcosim ignores FMI 2.0 Enumerations); OMSimulator's SSV
 reader applies only ssv:Real, ssv:Integer and ssv:Boolean. The parameter's description
 carries the choice's name for the human reader.
 
@@ -237,48 +238,15 @@ def use_controller(system, which):
 RUN_SET = "fxsmc-run"
 
 
-_INTEGER_COPIES = {}     # FMU path -> its copy with Enumerations declared as Integers
-
-
-def integer_copy(fmu):
-    """A copy of `fmu` (made once per process) whose modelDescription.xml declares each
-    Enumeration variable as an Integer with the same value reference and start: libcosim
-    0.10 ignores FMI 2.0 Enumeration variables ("variable type not supported"), so it could
-    not set the law. Nothing else changes: an Enumeration is read and set through
-    fmi2GetInteger/fmi2SetInteger, which is what libcosim then calls; the binary, the GUID
-    and every other variable are the FMU's own."""
-    import re
-    key = str(fmu)
-    if key not in _INTEGER_COPIES:
-        out = Path(tempfile.mkdtemp(prefix="fxsmc-integer-")) / Path(fmu).name
-        with zipfile.ZipFile(fmu) as src, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as z:
-            for info in src.infolist():
-                data = src.read(info)
-                if info.filename == "modelDescription.xml":
-                    data = re.sub(rb'<Enumeration declaredType="[^"]*" start="([0-9]+)"\s*/>',
-                                  rb'<Integer start="\1"/>', data)
-                z.writestr(info, data)
-        _INTEGER_COPIES[key] = out
-    return _INTEGER_COPIES[key]
-
-
-def write_run_folder(system, directory, values, wire_u_applied=True, controller_fmu=None,
-                     integer_enumerations=False):
+def write_run_folder(system, directory, values, wire_u_applied=True, controller_fmu=None):
     """An SSP folder in `directory` that runs `values` in another tool (libcosim,
     OMSimulator): resources/ linked, the values as RUN_SET's SSVs, and a copy of the SSD
     bound to them, with the step of `values` for both masters, (optionally) without the
-    u_applied connection and with another controller FMU of the package.
-    integer_enumerations: the FMUs as `integer_copy` makes them (for libcosim)."""
+    u_applied connection and with another controller FMU of the package."""
     directory = Path(directory)
     for prefix, uri in NS.items():
         ET.register_namespace(prefix, uri)      # libcosim reads the prefixes literally
-    if integer_enumerations:
-        (directory / "resources").mkdir()
-        for fmu in (system.root / "resources").glob("*.fmu"):
-            (directory / "resources" / fmu.name).symlink_to(integer_copy(fmu))
-    else:
-        (directory / "resources").symlink_to(system.root / "resources",
-                                             target_is_directory=True)
+    (directory / "resources").symlink_to(system.root / "resources", target_is_directory=True)
     for name, text in ssv_documents(RUN_SET, values).items():
         (directory / name).write_text(text)
     tree = ET.parse(system.root / SSD_NAME)

@@ -82,7 +82,7 @@ class Unit:
         """Start values by name, each with the setter of its FMI type."""
         for name, value in values.items():
             v = self.vars[name]
-            if v.type == "Enumeration":       # a choice by name, or an item value as is
+            if v.type in ("Enumeration", "Integer"):   # a choice by name, or an item value
                 item = (value if isinstance(value, int) and not isinstance(value, bool)
                         else parameters.lookup(name).item_value(value))
                 self.call("setInt64" if self.fmi3 else "setInteger", [v.valueReference],

@@ -5,9 +5,9 @@ libcosim steps every FMU on the previous exchange's values (Jacobi order). Of th
 it offers (last-value, buffered time series, CSV files to a folder) we record the trace with
 the buffered time-series observer. Parameter values reach it the SSP way: we write them as
 one SSV per component bound by a copy of the SSD (ssp.write_run_folder; libcosim's C API
-takes no parameter-set name). libcosim 0.10 ignores FMI 2.0 Enumeration variables, so it
-runs copies of the FMUs that declare them as Integers (ssp.integer_copy): the law and the
-other choices reach it as the SSVs' ssv:Integer values.
+takes no parameter-set name). It runs the SSP's own FMUs: their choices (the law, the
+disturbance, the reference) are FMI 2.0 Integers (libcosim 0.10 ignores FMI 2.0
+Enumerations), set from the SSVs' ssv:Integer values.
 """
 import math
 import tempfile
@@ -35,8 +35,7 @@ def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=Non
                               "(libcosim's clock)")
     with tempfile.TemporaryDirectory(prefix="fxsmc-libcosim-") as tmp:
         tmp = Path(tmp)
-        ssd = ssp.write_run_folder(system, tmp, values, wire_u_applied, controller_fmu,
-                                   integer_enumerations=True)
+        ssd = ssp.write_run_folder(system, tmp, values, wire_u_applied, controller_fmu)
         execution = CosimExecution.from_ssp_file(str(ssd), step_size=step_ns)
         observer = CosimObserver.create_time_series(buffer_size=n + 8)
         execution.add_observer(observer)
