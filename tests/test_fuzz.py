@@ -34,7 +34,8 @@ def fmu_sources():
     their sources/ folders (fmi2.c from one, fmi3.c from the other, the rest in both)."""
     files = {}
     with tempfile.TemporaryDirectory(prefix="fxsmc-fuzz-") as tmp:
-        for path in native.build_native(tmp, log=lambda s: None).values():
+        for path in native.build_native(tmp, log=lambda s: None,
+                                        models=(native.CONTROLLER,)).values():
             with zipfile.ZipFile(path) as z:
                 for name in z.namelist():
                     if name.startswith("sources/") and name.endswith((".c", ".h")):
@@ -53,7 +54,7 @@ def build_fuzzer(out, sources, mutate=None):
             (tmp / name).write_text(mutate(name, text) if mutate else text)
         cmd = [compiler(), "-std=c99", "-g", "-O1", "-Wall", "-Wextra", "-Werror", *SANITIZE,
                f"-I{tmp}", f"-I{native._fmi_headers()}", str(HERE / "fuzz" / "fuzz.c"),
-               *(str(tmp / n) for n in ("model.c", "fmu.c", "fmi2.c", "fmi3.c")),
+               *(str(tmp / n) for n in ("model.c", "variables.c", "fmu.c", "fmi2.c", "fmi3.c")),
                "-o", str(out), "-lm"]
         subprocess.run(cmd, check=True, capture_output=True, text=True)
     return out

@@ -32,7 +32,8 @@ FMI2, FMI3 = "FixedTimeSMC-native", "FixedTimeSMC-fmi3"
 
 @pytest.fixture(scope="session")
 def native_fmus(tmp_path_factory):
-    return native.build_native(tmp_path_factory.mktemp("native"), log=lambda s: None)
+    return native.build_native(tmp_path_factory.mktemp("native"), log=lambda s: None,
+                               models=(native.CONTROLLER,))
 
 
 @functools.lru_cache(maxsize=None)
@@ -127,7 +128,8 @@ def test_fmus_hold_binaries_sources_and_the_generated_header(native_fmus):
     with zipfile.ZipFile(native_fmus[FMI2]) as z:
         names = set(z.namelist())
     assert {"modelDescription.xml", "binaries/linux64/FixedTimeSMC.so", "sources/model.c",
-            "sources/fmi2.c", "sources/fmu.c", "sources/fxsmc_variables.h"} <= names
+            "sources/fmi2.c", "sources/fmu.c", "sources/variables.c",
+            "sources/fxsmc_variables.h"} <= names
     with zipfile.ZipFile(native_fmus[FMI3]) as z:
         names = set(z.namelist())
         header = z.read("sources/fxsmc_variables.h").decode()
@@ -144,7 +146,7 @@ def test_fmus_hold_binaries_sources_and_the_generated_header(native_fmus):
 
 
 def test_build_is_reproducible(native_fmus, tmp_path):
-    again = native.build_native(tmp_path, log=lambda s: None)
+    again = native.build_native(tmp_path, log=lambda s: None, models=(native.CONTROLLER,))
     for name in (FMI2, FMI3):
         assert again[name].read_bytes() == native_fmus[name].read_bytes(), name
 
@@ -192,7 +194,7 @@ def test_interface_equals_the_pythonfmu_face(native_fmus):
         else:
             assert mt.get("start") == pt.get("start"), name
     assert {p.name for p in parameters.TABLE if ours.get(p.name) is not None
-            and ours[p.name].get("variability") == "tunable"} == native.CONTROLLER_TUNABLE
+            and ours[p.name].get("variability") == "tunable"} == native.CONTROLLER.tunable
     def units(root):
         return [(u.get("name"), u.find("BaseUnit").attrib) for u in root.iter("Unit")]
     assert units(root2) == units(py_root)

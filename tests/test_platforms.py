@@ -148,7 +148,8 @@ def test_build_platforms_option_and_skipped_platforms(tmp_path, monkeypatch, cap
     """--platforms chooses; a platform whose compiler is missing is named on one line
     (never left out silently); bad names are a usage error (exit 2)."""
     one = native.build_native(tmp_path, log=lambda s: None,
-                              targets=platforms.available(["linux64"]))
+                              targets=platforms.available(["linux64"]),
+                              models=(native.CONTROLLER,))
     with zipfile.ZipFile(one[FMI3]) as z:
         assert [n for n in z.namelist() if n.startswith("binaries/")] == [
             "binaries/x86_64-linux/FixedTimeSMC.so"]

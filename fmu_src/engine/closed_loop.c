@@ -9,8 +9,8 @@
 
 #include "model.h"
 
-/* Every parameter of the controller's variable table, as an FMU host sets them (an
-   enumeration's item value, 1..N, is stored as a double like the FMU's Integer setter does);
+/* Every parameter of the controller's variable table, as an FMU host sets them (a Boolean
+   as 0/1, a choice's item value 1..N as a double, as the FMU's setters store them);
    fx_model_initialize checks them all. */
 static void set_parameters(FxModel *m, const double *values)
 {
@@ -19,10 +19,7 @@ static void set_parameters(FxModel *m, const double *values)
         const FxVariable *var = &fx_variables[vr];
         if (var->causality != FX_PARAMETER)
             continue;
-        if (var->type == FX_BOOLEAN)
-            fx_model_set_boolean(m, vr, values[vr] != 0.0);
-        else
-            fx_model_set_real(m, vr, values[vr]);
+        fx_model_set(m, vr, var->type == FX_BOOLEAN ? (values[vr] != 0.0) : values[vr]);
     }
 }
 
@@ -43,7 +40,7 @@ int fx_closed_loop_run(const double *controller_values, const FxClosedLoop *setu
     }
     fx_model_reset(&ctrl);
     set_parameters(&ctrl, controller_values);
-    if (fx_model_initialize(&ctrl, msg, size))
+    if (fx_model_initialize(&ctrl, 0.0, msg, size))
         return FX_LOOP_PARAMETER;
     fx_sensor_init(&meter, setup->noise_q, setup->noise_qd, (uint32_t)setup->noise_seed);
     for (k = 0; k <= setup->n_steps; k++) {
@@ -51,15 +48,15 @@ int fx_closed_loop_run(const double *controller_values, const FxClosedLoop *setu
         fx_reference_eval(&setup->reference, t_sample, &q_r, &qd_r, &qdd_r);
         fx_sensor_measure(&meter, q, qd, &qm, &qdm);      /* what the plant's outputs report */
         f = fx_manipulator_f_nominal(plant, qm, qdm);
-        fx_model_set_real(&ctrl, VR_q, qm);
-        fx_model_set_real(&ctrl, VR_qd, qdm);
-        fx_model_set_real(&ctrl, VR_q_ref, q_r);
-        fx_model_set_real(&ctrl, VR_qd_ref, qd_r);
-        fx_model_set_real(&ctrl, VR_qdd_ref, qdd_r);
-        fx_model_set_real(&ctrl, VR_f, f);
+        fx_model_set(&ctrl, VR_q, qm);
+        fx_model_set(&ctrl, VR_qd, qdm);
+        fx_model_set(&ctrl, VR_q_ref, q_r);
+        fx_model_set(&ctrl, VR_qd_ref, qd_r);
+        fx_model_set(&ctrl, VR_qdd_ref, qdd_r);
+        fx_model_set(&ctrl, VR_f, f);
         if (k > 0)                  /* at t = 0 nothing was applied yet: u_applied = None */
-            fx_model_set_real(&ctrl, VR_u_applied, u_applied);
-        if (fx_model_step(&ctrl, t, msg, size))
+            fx_model_set(&ctrl, VR_u_applied, u_applied);
+        if (fx_model_step(&ctrl, t, h, msg, size))
             return FX_LOOP_CONTROLLER;
         row = rows + k * FX_CLOSED_LOOP_N_COLUMNS;
         row[0] = t;

@@ -1,5 +1,5 @@
-"""The native engine's shared library: the controller's model code (fmu_src/native/model.c,
-the one the native FMUs compile), the plant and reference in C (plant/native/) and the
+"""The native engine's shared library: the controller's model code
+(fmu_src/controller/model.c and the glue's variables.c, what the native FMUs compile), the plant and reference in C (plant/native/) and the
 closed loop (fmu_src/engine/closed_loop.c), compiled with gcc into
 build/out/libfxsmc_engine.so. `fxsmc build` builds it; fxsmc.native_engine builds it on
 demand when it is missing or older than any of its sources.
@@ -15,7 +15,9 @@ ROOT = native.ROOT
 PLANT_SOURCES = ROOT / "plant" / "native"
 ENGINE_SOURCES = ROOT / "fmu_src" / "engine"
 LIBRARY = "libfxsmc_engine.so"
-C_FILES = (native.SOURCES / "model.c", PLANT_SOURCES / "pyrandom.c",
+CONTROLLER_SOURCES = native.CONTROLLER.sources["model.c"].parent
+C_FILES = (CONTROLLER_SOURCES / "model.c", native.SOURCES / "variables.c",
+           PLANT_SOURCES / "pyrandom.c",
            PLANT_SOURCES / "manipulator.c", PLANT_SOURCES / "reference.c",
            ENGINE_SOURCES / "closed_loop.c")
 # The FMUs' options on this machine (fxsmc.platforms: -ffp-contract=off keeps every + and *
@@ -37,10 +39,8 @@ def library_path(out=None):
 
 
 def _inputs():
-    files = [*native.SOURCES.iterdir(), *PLANT_SOURCES.iterdir(), *ENGINE_SOURCES.iterdir(),
-             Path(native.__file__), Path(platforms.__file__), Path(__file__),
-             ROOT / "fmu_src" / "fxsmc" / "parameters.py",
-             ROOT / "fmu_src" / "fxsmc" / "interface.py"]
+    files = [*native.source_files(), *PLANT_SOURCES.iterdir(), *ENGINE_SOURCES.iterdir(),
+             Path(__file__)]
     return [p for p in files if p.is_file()]
 
 
@@ -58,12 +58,12 @@ def build(out=None, log=print, cc="gcc"):
     lib = library_path(out)
     lib.parent.mkdir(parents=True, exist_ok=True)
     log(f"build: {lib.name} (native engine)")
-    md2, guid = native.model_description_fmi2()
-    md3, token = native.model_description_fmi3()
+    header, text = native.generated_header(native.CONTROLLER)
     with tempfile.TemporaryDirectory(prefix="fxsmc-engine-") as tmp:
-        (Path(tmp) / native.HEADER).write_text(native.variable_header(guid, token))
+        (Path(tmp) / header).write_text(text)
         partial = Path(tmp) / lib.name
-        cmd = [cc, *CFLAGS, f"-I{tmp}", f"-I{native.SOURCES}", f"-I{PLANT_SOURCES}",
+        cmd = [cc, *CFLAGS, f"-I{tmp}", f"-I{CONTROLLER_SOURCES}", f"-I{native.SOURCES}",
+               f"-I{PLANT_SOURCES}",
                f"-I{ENGINE_SOURCES}", *map(str, C_FILES), "-o", str(partial), *LDFLAGS]
         try:
             subprocess.run(cmd, check=True, capture_output=True, text=True)

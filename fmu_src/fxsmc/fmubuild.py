@@ -1,6 +1,6 @@
 """`fxsmc build`: the pythonfmu FMUs (controller, plant, reference), built from the faces in
-fmu_src/ and plant/, each carrying the fxsmc package in its resources; the native controller
-FMUs (FMI 2.0 and 3.0, fxsmc.native); and the closed loop ClosedLoop.ssp (ssp/'s SSD and
+fmu_src/ and plant/, each carrying the fxsmc package in its resources; the native FMUs of
+the controller, the plant and the reference (FMI 2.0 and 3.0, fxsmc.native); and the closed loop ClosedLoop.ssp (ssp/'s SSD and
 SSVs with those FMUs)."""
 import os
 import shutil
@@ -46,8 +46,9 @@ def needs_build(out=DEFAULT_OUT):
     """True when an FMU is missing or older than any source it is built from."""
     out = Path(out)
     sources = (list((ROOT / "fmu_src").rglob("*.py")) + list(FACES.values())
-               + list((ROOT / "ssp").iterdir()) + list(native.SOURCES.iterdir()))
+               + list((ROOT / "ssp").iterdir()) + native.source_files())
     newest = max(os.path.getmtime(p) for p in sources)
-    outputs = ([out / f"{n}.fmu" for n in list(FACES) + list(native.FMU_NAME.values())]
+    outputs = ([out / f"{n}.fmu" for n in list(FACES)
+                + [n for m in native.MODELS for n in m.fmu_names.values()]]
                + [out / "ClosedLoop.ssp"])
     return any(not p.exists() or os.path.getmtime(p) < newest for p in outputs)

@@ -1,4 +1,4 @@
-/* fmi2.c: the FMI 2.0 co-simulation front of FixedTimeSMC: the fmi2 functions, which
+/* fmi2.c: the FMI 2.0 co-simulation front of every native model: the fmi2 functions, which
    states allow each (FMI 2.0.4, 4.2.4), and the translation to the shared glue (fmu.c). */
 #include <math.h>
 #include <stdio.h>
@@ -199,7 +199,7 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
                                                          "String");
 }
 
-/* The Enumeration variables (the law 'controller'). */
+/* The choices (FMI 2.0 Integer, FMI 3.0 Enumeration): the law, the disturbance, ... */
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                           fmi2Integer value[])
 {

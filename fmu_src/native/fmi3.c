@@ -1,4 +1,4 @@
-/* fmi3.c: the FMI 3.0 co-simulation front of FixedTimeSMC: the fmi3 functions, which
+/* fmi3.c: the FMI 3.0 co-simulation front of every native model: the fmi3 functions, which
    states allow each (FMI 3.0, 4.2), and the translation to the shared glue (fmu.c). The FMU
    has no Event Mode, no clocks, no intermediate update and only scalar Float64, Boolean and
    Enumeration (Int64) variables; every other function logs "not supported" and returns fmi3Error. */
@@ -231,7 +231,7 @@ fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueReference valueR
     return fmi3OK;
 }
 
-/* The Enumeration variables (the law 'controller'). */
+/* The choices (FMI 2.0 Integer, FMI 3.0 Enumeration): the law, the disturbance, ... */
 fmi3Status fmi3GetInt64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                         size_t nValueReferences, fmi3Int64 values[], size_t nValues)
 {

@@ -218,7 +218,8 @@ FxStatus fx_exit_initialization_mode(FxInstance *inst, const char *fn)
 {
     (void)fn;
     inst->message[0] = '\0';
-    if (fx_model_initialize(&inst->s.model, inst->message, sizeof inst->message))
+    if (fx_model_initialize(&inst->s.model, inst->s.time, inst->message,
+                            sizeof inst->message))
         return fail_with_message(inst);
     inst->s.mode = FX_STEP_MODE;
     return FX_OK;
@@ -256,7 +257,7 @@ FxStatus fx_do_step(FxInstance *inst, const char *fn, double t, double h)
                        "time %s (the end of the last step)", fn, a, b);
     }
     inst->message[0] = '\0';
-    if (fx_model_step(&inst->s.model, t, inst->message, sizeof inst->message))
+    if (fx_model_step(&inst->s.model, t, h, inst->message, sizeof inst->message))
         return fail_with_message(inst);
     inst->s.time = t + h;
     return FX_OK;
@@ -303,7 +304,7 @@ FxStatus fx_set_real(FxInstance *inst, const char *fn, unsigned vr, double value
 {
     const FxVariable *var;
     if (vr < FX_N_VARIABLES && fx_variables[vr].causality == FX_INPUT) {
-        fx_model_set_real(&inst->s.model, vr, value);  /* inputs: always allowed (MASK_SET) */
+        fx_model_set(&inst->s.model, vr, value);  /* inputs: always allowed (MASK_SET) */
         return FX_OK;
     }
     var = lookup(inst, vr, FX_REAL);
@@ -311,7 +312,7 @@ FxStatus fx_set_real(FxInstance *inst, const char *fn, unsigned vr, double value
         return fx_wrong_type(inst, fn, vr, inst->fmi_version == 2 ? "Real" : "Float64");
     if (may_set(inst, fn, var) != FX_OK)
         return FX_ERROR;
-    fx_model_set_real(&inst->s.model, vr, value);
+    fx_model_set(&inst->s.model, vr, value);
     return FX_OK;
 }
 
@@ -319,7 +320,7 @@ FxStatus fx_get_boolean(FxInstance *inst, const char *fn, unsigned vr, int *valu
 {
     if (lookup(inst, vr, FX_BOOLEAN) == NULL)
         return fx_wrong_type(inst, fn, vr, "Boolean");
-    *value = inst->s.model.observer;
+    *value = inst->s.model.v[vr] != 0.0;
     return FX_OK;
 }
 
@@ -330,7 +331,7 @@ FxStatus fx_set_boolean(FxInstance *inst, const char *fn, unsigned vr, int value
         return fx_wrong_type(inst, fn, vr, "Boolean");
     if (may_set(inst, fn, var) != FX_OK)
         return FX_ERROR;
-    fx_model_set_boolean(&inst->s.model, vr, value);
+    fx_model_set(&inst->s.model, vr, value ? 1.0 : 0.0);
     return FX_OK;
 }
 
@@ -353,7 +354,7 @@ FxStatus fx_set_integer(FxInstance *inst, const char *fn, unsigned vr, long long
         return FX_ERROR;
     if (value < -2147483647LL - 1 || value > 2147483647LL)    /* far outside any item */
         value = 0;
-    fx_model_set_real(&inst->s.model, vr, (double)value);
+    fx_model_set(&inst->s.model, vr, (double)value);
     return FX_OK;
 }
 

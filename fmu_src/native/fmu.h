@@ -3,7 +3,18 @@
 
    The fronts translate the FMI 2.0 / 3.0 signatures to these calls and say which states
    allow which call (the masks); the glue does the work and reports every failure as
-   FX_ERROR with a logged message. It includes no FMI header. */
+   FX_ERROR with a logged message. It includes no FMI header.
+
+   One glue, several models (as the Modelica Reference FMUs): the glue knows no model's
+   variables. Each FMU compiles it with one model's "model.h", which provides
+     - its generated variable header: FX_N_VARIABLES, VR_time (FMI 3.0's independent
+       variable), FX_GUID, FX_INSTANTIATION_TOKEN, and the table fx_variables (variables.h);
+     - FxModel, a plain struct without pointers with a member double v[FX_N_VARIABLES]
+       holding every variable by value reference (a Boolean as 0/1, a choice as 1..N);
+     - fx_model_reset (start values), fx_model_set (after the glue's checks),
+       fx_model_initialize (exitInitializationMode at time t), fx_model_step (doStep from
+       t over h) and fx_model_valid (a deserialized state), returning 0 or -1 with a
+       message. */
 #ifndef FXSMC_FMU_H
 #define FXSMC_FMU_H
 

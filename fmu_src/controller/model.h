@@ -1,4 +1,6 @@
-/* model.h: the controller FixedTimeSMC in C99, the physics of the native FMUs.
+/* model.h: the controller FixedTimeSMC in C99, its law and nothing about FMI: the model the
+   shared FMI glue (fmu_src/native/) runs in the FixedTimeSMC-native and -fmi3 FMUs, and
+   the native engine (fmu_src/engine/) runs in its closed loop.
 
    A line-by-line port of the Python library: fxsmc.functions (Xi (3.1), Phi (3.15) and
    their gains (3.2), (3.16)), fxsmc.controllers (the five laws, saturation),
@@ -12,34 +14,7 @@
 #ifndef FXSMC_MODEL_H
 #define FXSMC_MODEL_H
 
-#include <stddef.h>
-
-/* FX_ENUMERATION: an FMI Enumeration (items 1..N), read and set as Integer / Int64. */
-typedef enum { FX_REAL, FX_BOOLEAN, FX_ENUMERATION } FxType;
-typedef enum { FX_PARAMETER, FX_INPUT, FX_OUTPUT, FX_INDEPENDENT } FxCausality;
-typedef enum { FX_FIXED, FX_TUNABLE, FX_CONTINUOUS } FxVariability;
-
-/* fxsmc.parameters.Range: a real interval, unbounded ends flagged off. */
-typedef struct {
-    int has_low;
-    double low;
-    int low_open;
-    int has_high;
-    double high;
-    int high_open;
-    int nonzero;
-} FxRange;
-
-typedef struct {
-    const char *name;
-    FxType type;
-    FxCausality causality;
-    FxVariability variability;
-    double start;              /* Real, Boolean (0/1) and Enumeration start value */
-    FxRange range;             /* Real parameters; Enumerations: [1, N] */
-    const char *valid;         /* Parameter.valid, for messages: "in (0, 1)" */
-} FxVariable;
-
+#include "variables.h"      /* FxVariable, FxRange, fx_format_number (the glue's) */
 #include "fxsmc_variables.h"   /* generated: VR_*, FX_VARIABLE_TABLE, FX_GUID, ... */
 
 /* Indexed by value reference. */
@@ -94,8 +69,7 @@ typedef struct {
 } FxObserver;
 
 typedef struct {
-    double v[FX_N_VARIABLES];       /* Real and Enumeration variables by value reference */
-    int observer;                   /* the Boolean parameter 'observer' */
+    double v[FX_N_VARIABLES];       /* every variable by value reference (variables.h) */
     /* The SampledController made at exitInitializationMode (FixedTimeSMC.ctrl): */
     int initialized;                /* ctrl is not None */
     FxLaw law;
@@ -107,17 +81,17 @@ typedef struct {
     int retune_pending;             /* a tunable parameter was set while stepping */
 } FxModel;
 
-#define FX_MESSAGE_SIZE 2048
+/* The model API the FMI glue calls (fmu_src/native/fmu.h), the same for every model. */
 
 /* Start values; no controller yet (state Instantiated). */
 void fx_model_reset(FxModel *m);
 
-/* Setting variables; the caller (the FMI glue) has checked that the host may.
-   fx_model_set_real is the face's setters: u_applied counts as connected once the host sets
-   it while stepping (masters set connected inputs then, and leave unconnected ones alone);
-   a tunable parameter set while stepping makes the next step retune the law. Inline: the
-   host calls it for every input at every step. */
-static inline void fx_model_set_real(FxModel *m, unsigned vr, double value)
+/* Setting a variable (a Boolean as 0/1, a choice as its item value); the caller (the FMI
+   glue) has checked that the host may. These are the face's setters: u_applied counts as
+   connected once the host sets it while stepping (masters set connected inputs then, and
+   leave unconnected ones alone); a tunable parameter set while stepping makes the next
+   step retune the law. Inline: the host calls it for every input at every step. */
+static inline void fx_model_set(FxModel *m, unsigned vr, double value)
 {
     m->v[vr] = value;
     if (m->initialized) {
@@ -127,21 +101,17 @@ static inline void fx_model_set_real(FxModel *m, unsigned vr, double value)
             m->retune_pending = 1;
     }
 }
-void fx_model_set_boolean(FxModel *m, unsigned vr, int value);
 
-/* exitInitializationMode: check every parameter, make the law and the observer.
+/* exitInitializationMode at time t: check every parameter, make the law and the observer.
    0, or -1 with a message naming each bad parameter ("invalid parameter: ..."). */
-int fx_model_initialize(FxModel *m, char *msg, size_t size);
+int fx_model_initialize(FxModel *m, double t, char *msg, size_t size);
 
-/* doStep at communication point t: retune if a tunable changed, check the inputs,
-   step the sampled controller and set the outputs. 0, or -1 with a message. */
-int fx_model_step(FxModel *m, double t, char *msg, size_t size);
+/* doStep from communication point t over h: retune if a tunable changed, check the inputs,
+   step the sampled controller (its inputs sampled at t) and set the outputs. 0, or -1 with
+   a message. */
+int fx_model_step(FxModel *m, double t, double h, char *msg, size_t size);
 
 /* Whether a (deserialized) FxModel is one this code can run without undefined behaviour. */
 int fx_model_valid(const FxModel *m);
-
-/* x for a message: "1.5", "0", "1e-05", "0.30000000000000004", "inf", "nan" (%.15g, or
-   %.17g where that would not read back as x; see model.c). */
-void fx_format_number(char *buf, size_t size, double x);
 
 #endif

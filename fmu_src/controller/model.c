@@ -3,7 +3,6 @@
 #include "model.h"
 
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -21,35 +20,6 @@ const FxVariable fx_variables[FX_N_VARIABLES] = FX_VARIABLE_TABLE;
 static double (*volatile const libm_sin)(double) = sin;
 static double (*volatile const libm_pow)(double, double) = pow;
 
-/* -- messages --------------------------------------------------------------------------------- */
-static void append(char *msg, size_t size, const char *fmt, ...)
-{
-    size_t used = strlen(msg);
-    va_list ap;
-    if (used + 1 >= size)
-        return;
-    va_start(ap, fmt);
-    vsnprintf(msg + used, size - used, fmt, ap);
-    va_end(ap);
-}
-
-void fx_format_number(char *buf, size_t size, double x)
-{
-    /* %.15g shows every decimal a user types (up to 15 digits) as typed; a computed value it
-       would round is shown with %.17g, which reads back as the same double. %g alone (6
-       digits) could show a rejected sigma = 0.9999999 as "1". Non-finite values are spelled
-       out: the Windows C runtime (msvcrt) prints them as "1.#INF" or "-1.#IND". */
-    if (isnan(x))
-        snprintf(buf, size, "nan");
-    else if (isinf(x))
-        snprintf(buf, size, x > 0 ? "inf" : "-inf");
-    else {
-        snprintf(buf, size, "%.15g", x);
-        if (strtod(buf, NULL) != x)
-            snprintf(buf, size, "%.17g", x);
-    }
-}
-
 /* -- fxsmc.functions: Xi (3.1), Phi (3.15), sig ----------------------------------------------- */
 /* Denominator shared by k1 and k2 in (3.2). */
 static double gains_D(void)
@@ -64,7 +34,7 @@ static int xi_gains(double k3, double *k1, double *k2, char *msg, size_t size)
     char num[32];
     if (!(k3 > 0.0) || isinf(k3)) {
         fx_format_number(num, sizeof num, k3);
-        append(msg, size, "invalid parameter: k3 = %s: must be a finite number > 0", num);
+        fx_append(msg, size, "invalid parameter: k3 = %s: must be a finite number > 0", num);
         return -1;
     }
     D = gains_D();
@@ -81,7 +51,7 @@ static int phi_gains(double sigma, double k1, double *k4, double *k5, char *msg,
     char num[32];
     if (!(0.0 < sigma && sigma < 1.0)) {
         fx_format_number(num, sizeof num, sigma);
-        append(msg, size, "invalid parameter: sigma = %s: must be in (0, 1)", num);
+        fx_append(msg, size, "invalid parameter: sigma = %s: must be in (0, 1)", num);
         return -1;
     }
     s2 = libm_pow(libm_sin(sigma), 2.0);
@@ -284,7 +254,7 @@ static int smoothed_power_failed(const FxSmoothedPower *sp, const char *p_name,
     fx_format_number(xi, sizeof xi, sp->xi);
     fx_format_number(ka, sizeof ka, sp->ka);
     fx_format_number(kb, sizeof kb, sp->kb);
-    append(msg, size, "invalid parameter: %s = %s, %s = %s: the constants ka = %s, kb = %s of "
+    fx_append(msg, size, "invalid parameter: %s = %s, %s = %s: the constants ka = %s, kb = %s of "
            "the C1 replacement of sig(e)^p below |e| = xi are not finite", p_name, p, xi_name,
            xi, ka, kb);
     return -1;
@@ -328,7 +298,7 @@ static int make_law(FxModel *m, char *msg, size_t size)
         law->li.r2 = v[VR_liu_r2];
         return smoothed_power_failed(&law->li.low, "liu_alpha", "liu_xi", msg, size);
     default:                                                  /* checked before */
-        append(msg, size, "invalid parameter: unknown controller");
+        fx_append(msg, size, "invalid parameter: unknown controller");
         return -1;
     }
 }
@@ -357,7 +327,7 @@ static int make_observer(FxObserver *o, double alpha, double beta, double sigma,
         char a[32], b[32];
         fx_format_number(a, sizeof a, tau);
         fx_format_number(b, sizeof b, L);
-        append(msg, size, "invalid parameter: observer_tau = %s and observer_L = %s: choose "
+        fx_append(msg, size, "invalid parameter: observer_tau = %s and observer_L = %s: choose "
                "one noise-robust derivative (set the other to 0)", a, b);
         return -1;
     }
@@ -401,7 +371,7 @@ static int observer_update(FxObserver *o, double t, double x2, double f, double 
         if (!(h > 0.0)) {
             fx_format_number(a, sizeof a, t);
             fx_format_number(b, sizeof b, o->t);
-            append(msg, size, "t = %s: the observer's time must increase (its last sample was "
+            fx_append(msg, size, "t = %s: the observer's time must increase (its last sample was "
                    "at t = %s)", a, b);
             return -1;
         }
@@ -427,38 +397,10 @@ static int observer_update(FxObserver *o, double t, double x2, double f, double 
 }
 
 /* -- parameters ------------------------------------------------------------------------------- */
-/* Range.contains. */
-static int range_contains(const FxRange *r, double x)
-{
-    if (!isfinite(x)) return 0;
-    if (r->nonzero && x == 0.0) return 0;
-    if (r->has_low && (x < r->low || (r->low_open && x == r->low))) return 0;
-    if (r->has_high && (x > r->high || (r->high_open && x == r->high))) return 0;
-    return 1;
-}
-
-/* Face.table_values: every controller and observer row against its valid range; all
-   problems in one message, in table order. */
+/* Face.table_values: every controller and observer row against its valid range. */
 static int check_parameters(const FxModel *m, char *msg, size_t size)
 {
-    unsigned vr;
-    int bad = 0;
-    char value[40];
-    for (vr = 0; vr < FX_N_VARIABLES; vr++) {
-        const FxVariable *var = &fx_variables[vr];
-        if (var->causality != FX_PARAMETER)
-            continue;
-        if (var->type == FX_REAL && !range_contains(&var->range, m->v[vr]))
-            fx_format_number(value, sizeof value, m->v[vr]);
-        else if (var->type == FX_ENUMERATION && controller_index(m->v[vr]) < 0)
-            fx_format_number(value, sizeof value, m->v[vr]);
-        else
-            continue;                   /* valid; Booleans always are */
-        append(msg, size, "%s%s = %s: must be %s", bad ? "; " : "invalid parameter: ",
-               var->name, value, var->valid);
-        bad = 1;
-    }
-    return bad ? -1 : 0;
+    return fx_check_parameters(fx_variables, FX_N_VARIABLES, m->v, msg, size);
 }
 
 /* SampledController.retune: new law gains; the observer keeps its state. */
@@ -476,30 +418,20 @@ void fx_model_reset(FxModel *m)
 {
     unsigned vr;
     memset(m, 0, sizeof *m);            /* also the padding, so that FMU states compare */
-    for (vr = 0; vr < FX_N_VARIABLES; vr++) {
-        const FxVariable *var = &fx_variables[vr];
-        if (var->type == FX_REAL || var->type == FX_ENUMERATION)
-            m->v[vr] = var->start;
-        else if (var->type == FX_BOOLEAN && vr == VR_observer)
-            m->observer = var->start != 0.0;
-    }
-}
-
-void fx_model_set_boolean(FxModel *m, unsigned vr, int value)
-{
-    if (vr == VR_observer)
-        m->observer = value != 0;
+    for (vr = 0; vr < FX_N_VARIABLES; vr++)
+        m->v[vr] = fx_variables[vr].start;
 }
 
 /* FixedTimeSMC.exit_initialization_mode: table_values, then SampledController(values). */
-int fx_model_initialize(FxModel *m, char *msg, size_t size)
+int fx_model_initialize(FxModel *m, double t, char *msg, size_t size)
 {
     const double *v = m->v;
+    (void)t;                            /* the controller samples nothing before its first step */
     if (check_parameters(m, msg, size))
         return -1;
     if (retune(m, msg, size))
         return -1;
-    m->has_observer = m->observer;
+    m->has_observer = v[VR_observer] != 0.0;
     if (m->has_observer
         && make_observer(&m->obs, v[VR_alpha], v[VR_beta], v[VR_observer_sigma],
                          v[VR_observer_k3], m->b, v[VR_observer_tau], v[VR_observer_L],
@@ -515,13 +447,16 @@ int fx_model_initialize(FxModel *m, char *msg, size_t size)
 static const unsigned inputs[] = {VR_q, VR_qd, VR_q_ref, VR_qd_ref, VR_qdd_ref, VR_f,
                                   VR_u_applied};
 
-/* FixedTimeSMC.do_step and SampledController.step. */
-int fx_model_step(FxModel *m, double t, char *msg, size_t size)
+/* FixedTimeSMC.do_step and SampledController.step: the u to hold over [t, t + h] from the
+   inputs sampled at t (the step size plays no part: the observer differentiates over the
+   time between samples). */
+int fx_model_step(FxModel *m, double t, double h, char *msg, size_t size)
 {
     double *v = m->v;
     double u_applied, d_hat, e1, e2, u, S = 0.0;
     unsigned i;
     char a[32], b[32], c[32], tt[32];
+    (void)h;
     if (m->retune_pending) {
         if (check_parameters(m, msg, size) || retune(m, msg, size))
             return -1;
@@ -531,7 +466,7 @@ int fx_model_step(FxModel *m, double t, char *msg, size_t size)
     for (i = 0; i < sizeof inputs / sizeof inputs[0]; i++) {     /* check_inputs */
         if (!isfinite(v[inputs[i]])) {
             fx_format_number(a, sizeof a, v[inputs[i]]);
-            append(msg, size, "input %s = %s at t = %s: must be finite",
+            fx_append(msg, size, "input %s = %s at t = %s: must be finite",
                    fx_variables[inputs[i]].name, a, tt);
             return -1;
         }
@@ -548,7 +483,7 @@ int fx_model_step(FxModel *m, double t, char *msg, size_t size)
             fx_format_number(a, sizeof a, d_hat);
             fx_format_number(b, sizeof b, m->obs.E);
             fx_format_number(c, sizeof c, m->obs.E_hat);
-            append(msg, size, "d_hat = %s at t = %s: the disturbance observer overflowed "
+            fx_append(msg, size, "d_hat = %s at t = %s: the disturbance observer overflowed "
                    "(E = %s, E_hat = %s)", a, tt, b, c);
             return -1;
         }
@@ -560,7 +495,7 @@ int fx_model_step(FxModel *m, double t, char *msg, size_t size)
         fx_format_number(a, sizeof a, S);
         fx_format_number(b, sizeof b, e1);
         fx_format_number(c, sizeof c, e2);
-        append(msg, size, "S = %s at t = %s: the sliding variable overflowed (e1 = %s, "
+        fx_append(msg, size, "S = %s at t = %s: the sliding variable overflowed (e1 = %s, "
                "e2 = %s)", a, tt, b, c);
         return -1;
     }
@@ -568,7 +503,7 @@ int fx_model_step(FxModel *m, double t, char *msg, size_t size)
     if (!isfinite(u)) {
         fx_format_number(a, sizeof a, u);
         fx_format_number(b, sizeof b, S);
-        append(msg, size, "u = %s at t = %s: the control law overflowed (S = %s)", a, tt, b);
+        fx_append(msg, size, "u = %s at t = %s: the control law overflowed (S = %s)", a, tt, b);
         return -1;
     }
     u = saturate(u, m->u_max);
