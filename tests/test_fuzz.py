@@ -1,11 +1,14 @@
-"""The FMI 2.0 and 3.0 API of the native controller FMU under abuse: tests/fuzz/fuzz.c,
-compiled with the FMU's sources/ under AddressSanitizer (leak check included) and
+"""The FMI 2.0 and 3.0 API of each native FMU (controller, plant, reference: one glue, three
+models) under abuse: tests/fuzz/fuzz.c, compiled with one model's FMU sources/ under
+AddressSanitizer (leak check included) and
 UndefinedBehaviorSanitizer with -fno-sanitize-recover, makes seeded random calls and checks
 the FMU's statuses, state machine and outputs after each (what it fuzzes and what it does
 not: the comment at its top). Any crash, sanitizer report, leak or broken invariant makes
 it exit non-zero with the call number; the seed and the count reproduce it:
 
-    python tests/test_fuzz.py build/out/fuzz/fuzz && build/out/fuzz/fuzz SEED CALLS [-v|-vv]
+    python tests/test_fuzz.py build/out/fuzz/fuzz [MODEL] && build/out/fuzz/fuzz SEED CALLS [-v|-vv]
+
+(MODEL: FixedTimeSMC, Manipulator or Reference; default FixedTimeSMC)
 """
 import os
 import re
@@ -29,13 +32,17 @@ def compiler():
     return next((cc for cc in ("gcc", "clang") if shutil.which(cc)), None)
 
 
-def fmu_sources():
-    """{file name: text} of the C sources and generated header both native FMUs ship in
-    their sources/ folders (fmi2.c from one, fmi3.c from the other, the rest in both)."""
+MODELS = {m.name: m for m in native.MODELS}
+
+
+def fmu_sources(model=native.CONTROLLER):
+    """{file name: text} of the C sources and generated header both native FMUs of a model
+    ship in their sources/ folders (fmi2.c from one, fmi3.c from the other, the rest in
+    both)."""
     files = {}
     with tempfile.TemporaryDirectory(prefix="fxsmc-fuzz-") as tmp:
-        for path in native.build_native(tmp, log=lambda s: None,
-                                        models=(native.CONTROLLER,)).values():
+        for path in native.build_native(tmp, log=lambda s: None, models=(model,),
+                                        targets=[native.platforms.NATIVE]).values():
             with zipfile.ZipFile(path) as z:
                 for name in z.namelist():
                     if name.startswith("sources/") and name.endswith((".c", ".h")):
@@ -52,24 +59,36 @@ def build_fuzzer(out, sources, mutate=None):
         tmp = Path(tmp)
         for name, text in sources.items():
             (tmp / name).write_text(mutate(name, text) if mutate else text)
+        c_files = sorted(n for n in sources if n.endswith(".c"))
         cmd = [compiler(), "-std=c99", "-g", "-O1", "-Wall", "-Wextra", "-Werror", *SANITIZE,
                f"-I{tmp}", f"-I{native._fmi_headers()}", str(HERE / "fuzz" / "fuzz.c"),
-               *(str(tmp / n) for n in ("model.c", "variables.c", "fmu.c", "fmi2.c", "fmi3.c")),
+               *(str(tmp / n) for n in c_files),
                "-o", str(out), "-lm"]
         subprocess.run(cmd, check=True, capture_output=True, text=True)
     return out
 
 
 @pytest.fixture(scope="module")
-def sources():
+def all_sources():
     if compiler() is None:
         pytest.skip("no C compiler (gcc or clang) installed")
-    return fmu_sources()
+    return {name: fmu_sources(m) for name, m in MODELS.items()}
 
 
 @pytest.fixture(scope="module")
-def fuzzer(sources, tmp_path_factory):
-    return build_fuzzer(tmp_path_factory.mktemp("fuzz") / "fuzz", sources)
+def sources(all_sources):
+    return all_sources["FixedTimeSMC"]
+
+
+@pytest.fixture(scope="module")
+def fuzzers(all_sources, tmp_path_factory):
+    out = tmp_path_factory.mktemp("fuzz")
+    return {name: build_fuzzer(out / f"fuzz-{name}", src) for name, src in all_sources.items()}
+
+
+@pytest.fixture(scope="module")
+def fuzzer(fuzzers):
+    return fuzzers["FixedTimeSMC"]
 
 
 def run(fuzzer, seed, calls):
@@ -79,18 +98,21 @@ def run(fuzzer, seed, calls):
                           text=True, env=env, timeout=600)
 
 
-# 4 seeds x 250 000 calls: 1e6 calls (about 3 s), each seed a fresh process whose end is
-# ASan's leak check
-@pytest.mark.parametrize("seed", [1, 2, 3, 4])
-def test_fuzz_no_crash_no_sanitizer_report_no_leak(fuzzer, seed):
-    result = run(fuzzer, seed, 250000)
+# The controller: 4 seeds x 250 000 calls, 1e6 calls (about 3 s); the plant and the
+# reference (the same glue): 2 seeds x 100 000 each. Each seed a fresh process whose end is
+# ASan's leak check.
+@pytest.mark.parametrize("model, seed", [("FixedTimeSMC", s) for s in (1, 2, 3, 4)]
+                         + [(m, s) for m in ("Manipulator", "Reference") for s in (1, 2)])
+def test_fuzz_no_crash_no_sanitizer_report_no_leak(fuzzers, model, seed):
+    calls = 250000 if model == "FixedTimeSMC" else 100000
+    result = run(fuzzers[model], seed, calls)
     assert result.returncode == 0, result.stderr[-4000:]
     assert result.stderr == ""
     m = re.fullmatch(r"fuzz: seed (\d+), (\d+) calls: (\d+) ok, (\d+) error, (\d+) successful "
                      r"steps, (\d+) messages logged, 0 failed\n", result.stdout)
     assert m, result.stdout
-    calls, ok, error, steps = (int(m[i]) for i in (2, 3, 4, 5))
-    assert calls >= 250000 and ok + error > 0.95 * calls
+    done, ok, error, steps = (int(m[i]) for i in (2, 3, 4, 5))
+    assert done >= calls and ok + error > 0.95 * done
     assert steps > 10000 and error > 10000      # it got deep into stepping, and failed often
 
 
@@ -131,4 +153,5 @@ def test_fuzz_finds_a_planted_bug(sources, bug, tmp_path):
 
 if __name__ == "__main__":
     out = sys.argv[1] if len(sys.argv) > 1 else "build/out/fuzz/fuzz"
-    print(build_fuzzer(out, fmu_sources()))
+    model = MODELS[sys.argv[2] if len(sys.argv) > 2 else "FixedTimeSMC"]
+    print(build_fuzzer(out, fmu_sources(model)))

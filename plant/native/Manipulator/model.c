@@ -9,6 +9,9 @@ const FxVariable fx_variables[FX_N_VARIABLES] = FX_VARIABLE_TABLE;
 
 /* |q| or |q'| from here on is a diverged plant (as the Python face). */
 #define DIVERGED 1e12
+/* At most this many RK4 steps per communication step (h / max_step): a host's step of
+   1e300 s would otherwise never return. */
+#define MAX_SUBSTEPS 1e7
 
 void fx_model_reset(FxModel *m)
 {
@@ -18,13 +21,30 @@ void fx_model_reset(FxModel *m)
         m->v[vr] = fx_variables[vr].start;
 }
 
-/* Manipulator.publish: the outputs at time t (the sensor draws its noise here). */
-static void publish(FxModel *m, double t)
+/* Manipulator.publish: the outputs at time t (the sensor draws its noise here). Valid
+   parameters can still overflow them (noise_q = 1e308, n_nominal = 1e308 with q = 1): a
+   host never gets a non-finite output from a call that succeeded. 0 or -1. */
+static int publish(FxModel *m, double t, char *msg, size_t size)
 {
+    static const unsigned outputs[] = {VR_q, VR_qd, VR_d, VR_f_nominal};
     double *v = m->v;
+    char a[32], b[32], c[32], d[32];
+    unsigned i;
     fx_sensor_measure(&m->sensor, m->x, m->xd, &v[VR_q], &v[VR_qd]);
     v[VR_d] = fx_disturbance(&m->plant.d, t) + v[VR_d_ext];
     v[VR_f_nominal] = fx_manipulator_f_nominal(&m->plant, v[VR_q], v[VR_qd]);
+    for (i = 0; i < sizeof outputs / sizeof outputs[0]; i++) {
+        if (!isfinite(v[outputs[i]])) {
+            fx_format_number(a, sizeof a, v[outputs[i]]);
+            fx_format_number(b, sizeof b, t);
+            fx_format_number(c, sizeof c, m->x);
+            fx_format_number(d, sizeof d, m->xd);
+            fx_append(msg, size, "%s = %s at t = %s: the output overflowed (state q = %s, "
+                      "qd = %s)", fx_variables[outputs[i]].name, a, b, c, d);
+            return -1;
+        }
+    }
+    return 0;
 }
 
 /* Manipulator.exit_initialization_mode: table_values, manipulator(values), sensor(values),
@@ -53,8 +73,7 @@ int fx_model_initialize(FxModel *m, double t, char *msg, size_t size)
     m->xd = v[VR_qd0];
     m->v[VR_u_applied] = 0.0;
     m->initialized = 1;
-    publish(m, t);
-    return 0;
+    return publish(m, t, msg, size);
 }
 
 /* Manipulator.do_step: the inputs (held over the step) must be finite; the actuator's u
@@ -74,6 +93,13 @@ int fx_model_step(FxModel *m, double t, double h, char *msg, size_t size)
             return -1;
         }
     }
+    if (!(h / m->plant.max_step <= MAX_SUBSTEPS)) {
+        fx_format_number(a, sizeof a, h);
+        fx_format_number(b, sizeof b, m->plant.max_step);
+        fx_append(msg, size, "communicationStepSize = %s: more than 1e7 internal steps of "
+                  "max_step = %s", a, b);
+        return -1;
+    }
     u = fx_manipulator_applied(&m->plant, v[VR_u]);
     fx_manipulator_advance(&m->plant, &m->x, &m->xd, t, h, u + v[VR_d_ext]);
     if (!(fabs(m->x) < DIVERGED && fabs(m->xd) < DIVERGED)) {
@@ -85,8 +111,7 @@ int fx_model_step(FxModel *m, double t, double h, char *msg, size_t size)
         return -1;
     }
     v[VR_u_applied] = u;
-    publish(m, t + h);
-    return 0;
+    return publish(m, t + h, msg, size);
 }
 
 int fx_model_valid(const FxModel *m)
