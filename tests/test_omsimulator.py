@@ -141,3 +141,34 @@ def test_missing_omsimulator_is_one_line(monkeypatch, tmp_path, capsys):
     monkeypatch.setattr("importlib.util.find_spec", lambda name: None)
     with pytest.raises(omsimulator.NotFound, match="pip install OMSimulator"):
         omsimulator.find()
+
+
+def test_default_ssp_runs_with_no_libpython_preloaded(fmus, oms, monkeypatch, tmp_path):
+    """The SSD's loop is all native: our engine preloads no Python library (asking for it
+    fails this test), OMSimulator's own command line runs the packed SSP as a user would
+    with no LD_PRELOAD, and the pythonfmu plant and reference (--plant-fmu python, with
+    libpython preloaded) give the same trace."""
+    import subprocess
+    v = scenarios.values("example1-case1", stop=1.5)
+    real = omsimulator.libpython
+    monkeypatch.setattr(omsimulator, "libpython", lambda: pytest.fail("libpython asked for"))
+    monkeypatch.delenv("LD_PRELOAD", raising=False)
+    log = []
+    native = engines.run(v, "omsimulator", order="jacobi", ssp=fmus["ClosedLoop"], log=log)
+    assert log == []
+    monkeypatch.setattr(omsimulator, "libpython", real)
+    python = engines.run(v, "omsimulator", order="jacobi", ssp=fmus["ClosedLoop"],
+                         plant_fmu="python")
+    for c in simulate.COLUMNS:
+        assert np.array_equal(native[c], python[c]), c
+    kind, where = oms
+    if kind != "cli":
+        return
+    (tmp_path / "temp").mkdir()
+    env = {k: x for k, x in os.environ.items() if k != "LD_PRELOAD"}
+    proc = subprocess.run([str(where), str(fmus["ClosedLoop"]), "--stopTime=1.5",
+                           f"--resultFile={tmp_path / 'r.csv'}", f"--tempDir={tmp_path / 'temp'}"],
+                          cwd=tmp_path, env=env, capture_output=True, text=True)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 0 and "error:" not in out and "warning:" not in out, out[-2000:]
+    assert (tmp_path / "r.csv").stat().st_size > 0

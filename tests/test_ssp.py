@@ -42,11 +42,14 @@ def test_package_contents_and_loop(fmus):
         names = set(z.namelist())
     assert {"SystemStructure.ssd", "resources/FixedTimeSMC.fmu",
             "resources/FixedTimeSMC-native.fmu", "resources/FixedTimeSMC-fmi3.fmu",
-            "resources/Manipulator.fmu", "resources/Reference.fmu"} | {
+            "resources/Manipulator.fmu", "resources/Reference.fmu",
+            "resources/Manipulator-native.fmu", "resources/Reference-native.fmu"} | {
         ssp.ssv_name(s, c) for s in scenarios.SCENARIOS for c in ssp.COMPONENTS} == names
     system = ssp.load(fmus["ClosedLoop"])
     assert set(system.components) == {"reference", "controller", "plant"}
-    assert system.components["controller"].fmu.name == "FixedTimeSMC-native.fmu"
+    assert {c.name: c.fmu.name for c in system.components.values()} == {
+        "controller": "FixedTimeSMC-native.fmu", "plant": "Manipulator-native.fmu",
+        "reference": "Reference-native.fmu"}
     assert (("plant", "u_applied"), ("controller", "u_applied")) in system.connections
     assert len(system.connections) == 8
     assert (system.start, system.stop, system.step) == (0.0, 10.0, 1e-3)
@@ -83,7 +86,7 @@ CASES = [
     (dict(edit_ssd=lambda s: s[:200]), "SystemStructure.ssd: malformed SSD"),
     (dict(edit_ssd=lambda s: s.replace('endConnector="u_applied"', 'endConnector="u_app"')),
      "ssd:Connection plant.u_applied -> controller.u_app: controller has no input 'u_app'"),
-    (dict(edit_ssd=lambda s: s.replace("resources/Reference.fmu", "resources/Nope.fmu")),
+    (dict(edit_ssd=lambda s: s.replace("resources/Reference-native.fmu", "resources/Nope.fmu")),
      "ssd:Component 'reference': no file resources/Nope.fmu"),
     (dict(edit_ssv=lambda s: s.replace('name="lambda1"', 'name="lambda9"')),
      "example1-case1.controller.ssv: ssv:Parameter 'lambda9': component 'controller' has "
@@ -196,3 +199,46 @@ def test_libcosim_reads_every_parameter_of_the_ssp_as_shipped(fmus):
                 for v in execution.slave_variables(s.index)}
         rows = ssp.COMPONENTS[s.name.decode()][1]
         assert {p.name: seen.get(p.name) for p in rows} == {p.name: kinds[p.kind] for p in rows}
+
+
+def test_no_fmu_of_the_default_ssp_needs_python(fmus, tmp_path):
+    """The SSD's three FMUs: no pythonfmu resources, a generationTool that is not pythonfmu,
+    binaries that import only the C library (Linux: libc, libm; Windows: KERNEL32, msvcrt)
+    and no Python library; the pythonfmu FMUs of the package fail the same checks."""
+    import re
+    import subprocess
+    system = ssp.load(fmus["ClosedLoop"])
+    for comp in system.components.values():
+        assert not ssp.needs_python(comp.fmu), comp.name
+        with zipfile.ZipFile(comp.fmu) as z:
+            names = z.namelist()
+            assert not any(n.startswith("resources/") for n in names), comp.name
+            md = z.read("modelDescription.xml").decode()
+            assert 'generationTool="fxsmc.native' in md
+            z.extractall(tmp_path / comp.name)
+        if shutil.which("objdump") is None:
+            continue
+        for lib in (tmp_path / comp.name / "binaries").glob("*/*"):
+            dump = subprocess.run(["objdump", "-p", str(lib)], capture_output=True,
+                                  text=True).stdout
+            imports = set(re.findall(r"(?:NEEDED|DLL Name:)\s+(\S+)", dump))
+            assert imports and imports <= {"libc.so.6", "libm.so.6", "KERNEL32.dll",
+                                           "msvcrt.dll"}, (lib, imports)
+    for python_fmu in ("FixedTimeSMC.fmu", "Manipulator.fmu", "Reference.fmu"):
+        assert ssp.needs_python(system.root / "resources" / python_fmu)
+
+
+@pytest.mark.parametrize("engine, order", [("fmpy", "gauss-seidel"), ("fmpy", "jacobi"),
+                                           ("libcosim", "jacobi")])
+def test_plant_fmu_python_and_native_give_the_same_trace(fmus, engine, order):
+    """--plant-fmu picks the plant and the reference: the pythonfmu ones and the native ones
+    (the SSD's) give the same trace, bit for bit, in our master and in libcosim."""
+    v = scenarios.values("example1-case1", noise_q=1e-3, noise_seed=3.0, stop=3.0)
+    native = engines.run(v, engine, order=order, ssp=fmus["ClosedLoop"])
+    python = engines.run(v, engine, order=order, ssp=fmus["ClosedLoop"], plant_fmu="python")
+    for c in simulate.COLUMNS:
+        assert np.array_equal(native[c], python[c]), c
+    if order == "gauss-seidel":
+        inprocess = simulate.run(v)
+        for c in simulate.COLUMNS:
+            assert np.array_equal(native[c], inprocess[c]), c

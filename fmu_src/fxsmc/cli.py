@@ -75,9 +75,10 @@ def cmd_simulate(args):
                          "omsimulator)")
     if args.engine in jacobi_only and order != "jacobi":
         raise UsageError(f"{args.engine} steps in Jacobi order only")
-    if args.controller_fmu and args.engine in in_process:
-        raise UsageError("--controller-fmu needs an FMU engine (--engine fmpy, libcosim or "
-                         "omsimulator)")
+    for opt in ("controller_fmu", "plant_fmu"):
+        if getattr(args, opt) and args.engine in in_process:
+            raise UsageError(f"--{opt.replace('_', '-')} needs an FMU engine (--engine fmpy, "
+                             "libcosim or omsimulator)")
     if args.controller_fmu == "fmi3" and args.engine in jacobi_only:
         raise UsageError(f"{args.engine} runs FMI 2.0 FMUs only (--controller-fmu "
                          "python|native)")
@@ -87,10 +88,11 @@ def cmd_simulate(args):
     label = args.scenario or args.parameter_set or os.path.basename(args.ssp)
     trace = engines.run(values, args.engine, progress=_progress(label), order=order,
                         wire_u_applied=not args.no_u_applied, ssp=args.ssp,
-                        controller_fmu=args.controller_fmu)
+                        controller_fmu=args.controller_fmu, plant_fmu=args.plant_fmu)
     title = f"{label} ({values['controller']}, engine {args.engine}"
     if args.engine not in ("inprocess", "native"):
-        title += f", {order}, {args.controller_fmu or 'native'} controller FMU"
+        title += (f", {order}, {args.controller_fmu or 'native'} controller FMU, "
+                  f"{args.plant_fmu or 'native'} plant FMUs")
     title += ")"
     m = results.write(args.out, trace, values, title)
     print(f"{label}: IAE {m['IAE']:.4f}  ISE {m['ISE']:.4f}  peak |u| "
@@ -401,6 +403,10 @@ def build_parser():
                    help="which controller FMU of the SSP the FMU engines run: the native one "
                    "(FMI 2.0, the SSD's default), the pythonfmu one, or the native FMI 3.0 "
                    "one (fmpy engine)")
+    s.add_argument("--plant-fmu", choices=("python", "native"),
+                   help="which plant and reference FMUs of the SSP the FMU engines run: the "
+                   "native FMI 2.0 ones (the SSD's default: no Python in the loop) or the "
+                   "pythonfmu ones")
     s.add_argument("--out", required=True, metavar="DIR", help="output folder")
     s.set_defaults(func=cmd_simulate)
 

@@ -36,16 +36,20 @@ NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
       "oms": "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"}
 SSD_NAME = "SystemStructure.ssd"
 DEFAULT_SET = "example1-case1"
-# The controller FMUs the package carries; the SSD runs the native one (no Python needed),
-# `--controller-fmu` picks another.
+# The FMUs the package carries. The SSD runs the native FMI 2.0 ones, so that the whole loop
+# needs no Python in any tool; `--controller-fmu` picks another controller, `--plant-fmu`
+# another plant and reference (together: both come from the same place).
 CONTROLLER_FMUS = {"native": "FixedTimeSMC-native.fmu", "python": "FixedTimeSMC.fmu",
                    "fmi3": "FixedTimeSMC-fmi3.fmu"}
+PLANT_FMUS = {"native": {"plant": "Manipulator-native.fmu", "reference": "Reference-native.fmu"},
+              "python": {"plant": "Manipulator.fmu", "reference": "Reference.fmu"}}
 # component name -> (FMU file, parameter rows, inputs, outputs)
 COMPONENTS = {
-    "reference": ("Reference.fmu", interface.REFERENCE_ROWS, [], interface.REFERENCE_OUTPUTS),
+    "reference": (PLANT_FMUS["native"]["reference"], interface.REFERENCE_ROWS, [],
+                  interface.REFERENCE_OUTPUTS),
     "controller": (CONTROLLER_FMUS["native"], interface.CONTROLLER_ROWS,
                    interface.CONTROLLER_INPUTS, interface.CONTROLLER_OUTPUTS),
-    "plant": ("Manipulator.fmu", interface.PLANT_ROWS, interface.PLANT_INPUTS,
+    "plant": (PLANT_FMUS["native"]["plant"], interface.PLANT_ROWS, interface.PLANT_INPUTS,
               interface.PLANT_OUTPUTS),
 }
 # Every connection of the loop: (from element, connector) -> (to element, connector).
@@ -215,34 +219,69 @@ def pack(path, fmus, source_dir):
         for f in sorted(Path(source_dir).iterdir()):
             if f.suffix in (".ssd", ".ssv"):
                 z.writestr(zipfile.ZipInfo(f.name, (2026, 1, 1, 0, 0, 0)), f.read_bytes())
-        files = {fmu for fmu, *_ in COMPONENTS.values()} | set(CONTROLLER_FMUS.values())
+        files = ({fmu for fmu, *_ in COMPONENTS.values()} | set(CONTROLLER_FMUS.values())
+                 | {f for choice in PLANT_FMUS.values() for f in choice.values()})
         for fmu in sorted(files):
             z.write(fmus[Path(fmu).stem], f"resources/{fmu}")
     return path
 
 
+def chosen_fmus(controller_fmu=None, plant_fmu=None):
+    """{component: FMU file in resources/} of the components whose FMU is not the SSD's."""
+    out = {}
+    if controller_fmu:
+        out["controller"] = CONTROLLER_FMUS[controller_fmu]
+    if plant_fmu:
+        out.update(PLANT_FMUS[plant_fmu])
+    return out
+
+
+def use_fmus(system, controller_fmu=None, plant_fmu=None):
+    """The system with its controller running CONTROLLER_FMUS[controller_fmu] and its plant
+    and reference PLANT_FMUS[plant_fmu] (None: the SSD's)."""
+    from fmpy import read_model_description
+    for name, file in chosen_fmus(controller_fmu, plant_fmu).items():
+        fmu = system.root / "resources" / file
+        if not fmu.is_file():
+            raise SspError(f"{system.source}: no resources/{fmu.name} (built by 'fxsmc build')")
+        comp = system.components[name]
+        md = read_model_description(str(fmu))
+        system.components[name] = Component(
+            comp.name, fmu, {v.name: (v.causality, v.type) for v in md.modelVariables},
+            comp.binding)
+    return system
+
+
 def use_controller(system, which):
     """The system with its controller component running CONTROLLER_FMUS[which]."""
-    from fmpy import read_model_description
-    fmu = system.root / "resources" / CONTROLLER_FMUS[which]
-    if not fmu.is_file():
-        raise SspError(f"{system.source}: no resources/{fmu.name} (built by 'fxsmc build')")
-    comp = system.components["controller"]
-    md = read_model_description(str(fmu))
-    system.components["controller"] = Component(
-        comp.name, fmu, {v.name: (v.causality, v.type) for v in md.modelVariables},
-        comp.binding)
-    return system
+    return use_fmus(system, controller_fmu=which)
+
+
+def needs_python(fmu):
+    """Whether an FMU needs a Python interpreter in the host: a pythonfmu FMU (its
+    generationTool, its resources/slavemodule.txt, or a binary linked to libpython)."""
+    import re
+    with zipfile.ZipFile(fmu) as z:
+        names = z.namelist()
+        md = z.read("modelDescription.xml").decode()
+        tool = re.search(r'generationTool="([^"]*)"', md)
+        if (tool and "python" in tool.group(1).lower()) or "resources/slavemodule.txt" in names:
+            return True
+        return any(re.search(rb"libpython|python3[0-9]*\.dll", z.read(n), re.I)
+                   for n in names if n.startswith("binaries/"))
 
 
 RUN_SET = "fxsmc-run"
 
 
-def write_run_folder(system, directory, values, wire_u_applied=True, controller_fmu=None):
+def write_run_folder(system, directory, values, wire_u_applied=True, controller_fmu=None,
+                     plant_fmu=None):
     """An SSP folder in `directory` that runs `values` in another tool (libcosim,
     OMSimulator): resources/ linked, the values as RUN_SET's SSVs, and a copy of the SSD
     bound to them, with the step of `values` for both masters, (optionally) without the
-    u_applied connection and with another controller FMU of the package."""
+    u_applied connection and with another controller FMU, or plant and reference FMUs, of
+    the package. Returns the SSD's path."""
+    chosen = chosen_fmus(controller_fmu, plant_fmu)
     directory = Path(directory)
     for prefix, uri in NS.items():
         ET.register_namespace(prefix, uri)      # libcosim reads the prefixes literally
@@ -255,9 +294,9 @@ def write_run_folder(system, directory, values, wire_u_applied=True, controller_
     for c in root.iterfind("ssd:System/ssd:Elements/ssd:Component", NS):
         for b in c.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", NS):
             b.set("source", ssv_name(RUN_SET, c.get("name")))
-        if controller_fmu and c.get("name") == "controller":
-            use_controller(system, controller_fmu)          # checks that the file is there
-            c.set("source", f"resources/{CONTROLLER_FMUS[controller_fmu]}")
+        if c.get("name") in chosen:
+            c.set("source", f"resources/{chosen[c.get('name')]}")
+    use_fmus(system, controller_fmu, plant_fmu)             # checks that the files are there
     for a in root.iter(f"{{{NS['osp']}}}FixedStepAlgorithm"):
         a.set("baseStepSize", step)
     for a in root.iter(f"{{{NS['oms']}}}FixedStepMaster"):

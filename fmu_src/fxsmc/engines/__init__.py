@@ -12,9 +12,10 @@ ENGINES = ("inprocess", "native", "fmpy", "libcosim", "omsimulator")
 
 
 def run(values, engine="inprocess", progress=None, order="gauss-seidel", wire_u_applied=True,
-        ssp=None, controller_fmu=None, library=None, log=None):
-    """The trace of one run. FMU engines: `ssp` (default: the built one) and, to run another
-    controller FMU than the SSD's (the native one), controller_fmu = python | native | fmi3.
+        ssp=None, controller_fmu=None, library=None, log=None, plant_fmu=None):
+    """The trace of one run. FMU engines: `ssp` (default: the built one) and, to run other
+    FMUs than the SSD's (the native FMI 2.0 ones), controller_fmu = python | native | fmi3
+    and plant_fmu = python | native (the plant and the reference).
     native: `library`, the engine library to use (default: build/out's, built if needed)."""
     if engine == "inprocess":
         from ..simulate import run as run_inprocess
@@ -27,8 +28,7 @@ def run(values, engine="inprocess", progress=None, order="gauss-seidel", wire_u_
     if engine == "fmpy":
         from . import fmpy_master
         system = ssp_module.load(path)
-        if controller_fmu:
-            ssp_module.use_controller(system, controller_fmu)
+        ssp_module.use_fmus(system, controller_fmu, plant_fmu)
         return fmpy_master.run(values, system, order, wire_u_applied, progress)
     if engine == "libcosim":
         from . import libcosim
@@ -36,13 +36,14 @@ def run(values, engine="inprocess", progress=None, order="gauss-seidel", wire_u_
             raise ValueError("libcosim steps in Jacobi order only (use --order jacobi)")
         if controller_fmu == "fmi3":
             raise ValueError("libcosim runs FMI 2.0 FMUs only")
-        return libcosim.run(values, path, wire_u_applied, progress, controller_fmu)
+        return libcosim.run(values, path, wire_u_applied, progress, controller_fmu, plant_fmu)
     if engine == "omsimulator":
         from . import omsimulator
         if order != "jacobi":
             raise ValueError("OMSimulator's master oms-ma exchanges values after every FMU "
                              "stepped, as Jacobi does (use --order jacobi)")
-        return omsimulator.run(values, path, wire_u_applied, progress, controller_fmu, log)
+        return omsimulator.run(values, path, wire_u_applied, progress, controller_fmu, log,
+                               plant_fmu)
     raise ValueError(f"unknown engine {engine!r} (one of: {', '.join(ENGINES)})")
 
 

@@ -19,7 +19,8 @@ from .. import ssp
 from ..simulate import COLUMNS, SimulationError, steps
 from .fmpy_master import SAMPLED_AFTER_STEP, TRACE
 
-def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=None):
+def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=None,
+        plant_fmu=None):
     from libcosimpy.CosimEnums import CosimVariableType
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
@@ -35,7 +36,8 @@ def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=Non
                               "(libcosim's clock)")
     with tempfile.TemporaryDirectory(prefix="fxsmc-libcosim-") as tmp:
         tmp = Path(tmp)
-        ssd = ssp.write_run_folder(system, tmp, values, wire_u_applied, controller_fmu)
+        ssd = ssp.write_run_folder(system, tmp, values, wire_u_applied, controller_fmu,
+                                   plant_fmu)
         execution = CosimExecution.from_ssp_file(str(ssd), step_size=step_ns)
         observer = CosimObserver.create_time_series(buffer_size=n + 8)
         execution.add_observer(observer)

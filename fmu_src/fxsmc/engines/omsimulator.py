@@ -14,7 +14,9 @@ Where OMSimulator is found (`find`): $FXSMC_OMSIMULATOR (its bin/OMSimulator, or
 of the distribution), shared/tools/omsimulator beside the repository or a folder above it
 (this project's build of v3.0.0, ../shared in CI), `OMSimulator` on PATH, or the `OMSimulator` Python package of
 `pip install OMSimulator` (run in a child Python). The pythonfmu FMUs need the Python
-library in the process: it is preloaded (LD_PRELOAD) from this interpreter's build.
+library in the process: when the run has one (--controller-fmu python, --plant-fmu python),
+it is preloaded (LD_PRELOAD) from this interpreter's build; the SSD's all-native loop runs
+with none.
 OMSimulator 3.0.0 cannot run FMI 3.0 FMUs.
 """
 import csv
@@ -111,7 +113,8 @@ def _pack(folder, archive):
                 z.write(f, f.relative_to(folder).as_posix())
 
 
-def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=None, log=None):
+def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=None, log=None,
+        plant_fmu=None):
     """The trace of one run in OMSimulator. `log`, if a list, receives its `error:` and
     `warning:` lines and one warning per algebraic loop it solved (an error also fails
     the run)."""
@@ -125,12 +128,14 @@ def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=Non
         tmp = Path(tmp)
         folder = tmp / "ssp"
         folder.mkdir()
-        ssp.write_run_folder(system, folder, values, wire_u_applied, controller_fmu)
+        ssp.write_run_folder(system, folder, values, wire_u_applied, controller_fmu,
+                             plant_fmu)
         archive, result, log_file = tmp / "run.ssp", tmp / "result.csv", tmp / "log.txt"
         _pack(folder, archive)
         (tmp / "temp").mkdir()
         env = dict(os.environ)
-        lib = libpython()
+        python_fmus = [c.name for c in system.components.values() if ssp.needs_python(c.fmu)]
+        lib = libpython() if python_fmus else None
         if lib is not None:
             env["LD_PRELOAD"] = " ".join(filter(None, [str(lib), env.get("LD_PRELOAD")]))
         if kind == "cli":
