@@ -32,8 +32,8 @@ FMI2, FMI3 = "FixedTimeSMC-native", "FixedTimeSMC-fmi3"
 
 @pytest.fixture(scope="session")
 def native_fmus(tmp_path_factory):
-    return native.build_native(tmp_path_factory.mktemp("native"), log=lambda s: None,
-                               models=(native.CONTROLLER,))
+    """The controller's native FMUs, and the plant's and reference's (for the C host)."""
+    return native.build_native(tmp_path_factory.mktemp("native"), log=lambda s: None)
 
 
 @functools.lru_cache(maxsize=None)
@@ -617,8 +617,14 @@ def host(native_fmus, tmp_path_factory):
 
 def binary(native_fmus, name, platform=native.platforms.NATIVE):
     """The FMU's binary for `platform` (this machine's by default), unpacked."""
-    version = 2 if name == FMI2 else 3
-    return Path(unzipped(native_fmus[name])) / platform.binary(version, "FixedTimeSMC")
+    version = 3 if name.endswith("-fmi3") else 2
+    return Path(unzipped(native_fmus[name])) / platform.binary(version, name.split("-")[0])
+
+
+def loop_libs(native_fmus, version=2):
+    """The plant's and the reference's binaries, for the C host's loop."""
+    suffix = "native" if version == 2 else "fmi3"
+    return [str(binary(native_fmus, f"{m}-{suffix}")) for m in ("Manipulator", "Reference")]
 
 
 NO_PYTHON_ENV = {"PATH": "/usr/bin:/bin", "LC_ALL": "C"}
@@ -626,11 +632,11 @@ NO_PYTHON_ENV = {"PATH": "/usr/bin:/bin", "LC_ALL": "C"}
 
 def test_c_host_trace_equals_the_inprocess_trace(native_fmus, host, tmp_path):
     so, csv = binary(native_fmus, FMI2), tmp_path / "trace.csv"
-    run = subprocess.run([str(host), "trace", str(so), str(csv)], env=NO_PYTHON_ENV,
-                         capture_output=True, text=True, cwd=tmp_path)
+    run = subprocess.run([str(host), "trace", str(so), *loop_libs(native_fmus), str(csv)],
+                         env=NO_PYTHON_ENV, capture_output=True, text=True, cwd=tmp_path)
     assert run.returncode == 0, run.stderr
     assert "libpython loaded: no" in run.stdout      # from the host's /proc/self/maps
-    for path in (host, so):
+    for path in (host, so, *loop_libs(native_fmus)):
         if shutil.which("ldd"):
             assert "python" not in subprocess.run(["ldd", str(path)], capture_output=True,
                                                   text=True).stdout
@@ -648,9 +654,12 @@ def test_c_host_trace_equals_the_inprocess_trace(native_fmus, host, tmp_path):
 
 
 def test_c_host_timing(native_fmus, host):
-    run = subprocess.run([str(host), "bench", str(binary(native_fmus, FMI2)), "5"],
+    run = subprocess.run([str(host), "bench", str(binary(native_fmus, FMI2)),
+                          *loop_libs(native_fmus), "5"],
                          env=NO_PYTHON_ENV, capture_output=True, text=True, check=True)
-    median = float(re.search(r"median ([0-9.]+) us", run.stdout).group(1))
+    median = float(re.search(r"set\+doStep\+get median ([0-9.]+) us", run.stdout).group(1))
+    loop = float(re.search(r"loop step median ([0-9.]+) us", run.stdout).group(1))
+    assert median < loop
     print(run.stdout.strip())
     # The target is < 0.2 µs (measured ~0.12 µs on one core of the CI machine); the bound
     # here only catches gross regressions on a loaded machine.
@@ -659,17 +668,26 @@ def test_c_host_timing(native_fmus, host):
 
 @pytest.mark.skipif(shutil.which("valgrind") is None, reason="valgrind not installed")
 def test_c_host_under_valgrind_no_error_no_leak(native_fmus, host):
-    """Both FMUs in one process: every error path of the host's check mode (bad GUID,
-    NULL pointers, calls in the wrong state, bad parameters, NaN inputs, bad steps, corrupt
-    serialized states) and a 200-step closed loop with FMU states, under memcheck."""
+    """Both controller FMUs in one process with the plant and reference FMUs: every error
+    path of the host's check mode (bad GUID, NULL pointers, calls in the wrong state, bad
+    parameters, NaN inputs, bad steps, corrupt serialized states) and a 200-step closed loop
+    with FMU states, the plant's errors and FMU states, under memcheck; the FMI 3.0 plant
+    and reference the same way."""
     run = subprocess.run(["valgrind", "-q", "--error-exitcode=99", "--leak-check=full",
                           "--errors-for-leak-kinds=definite,indirect,possible",
                           str(host), "check", str(binary(native_fmus, FMI2)),
-                          str(binary(native_fmus, FMI3))],
+                          str(binary(native_fmus, FMI3)), *loop_libs(native_fmus)],
                          env=NO_PYTHON_ENV, capture_output=True, text=True)
     assert run.returncode == 0, run.stdout + run.stderr
     assert re.search(r"check: \d+ checks, 0 failed", run.stdout)
     assert "ERROR SUMMARY" not in run.stderr or "ERROR SUMMARY: 0" in run.stderr
+    run = subprocess.run(["valgrind", "-q", "--error-exitcode=99", "--leak-check=full",
+                          "--errors-for-leak-kinds=definite,indirect,possible",
+                          str(host), "check", "-", str(binary(native_fmus, FMI3)),
+                          *loop_libs(native_fmus, 3)],
+                         env=NO_PYTHON_ENV, capture_output=True, text=True)
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert re.search(r"check: \d+ checks, 0 failed", run.stdout)
 
 
 # -- the sources compile elsewhere ---------------------------------------------------------

@@ -35,8 +35,8 @@ def cases():
 
 @pytest.fixture(scope="session")
 def fmus(tmp_path_factory):
-    """Both native FMUs with every platform whose compiler is here (a test needing one that
-    is missing skips, or fails under CI, through `compiler`)."""
+    """The native FMUs (controller, plant, reference) with every platform whose compiler is
+    here (a test needing one that is missing skips, or fails under CI, through `compiler`)."""
     return native.build_native(tmp_path_factory.mktemp("platforms"), log=lambda s: None)
 
 
@@ -45,9 +45,15 @@ def unzipped(path):
     return Path(extract(str(path)))
 
 
-def library(fmus, platform, version):
-    name = FMI2 if version == 2 else FMI3
-    return unzipped(fmus[name]) / platform.binary(version, native.MODEL_IDENTIFIER)
+def library(fmus, platform, version, model=native.CONTROLLER):
+    return (unzipped(fmus[model.fmu_names[version]])
+            / platform.binary(version, model.name))
+
+
+def loop_libraries(fmus, platform, version):
+    """The plant's and the reference's binaries of that platform and version (the host's
+    loop runs them: one C plant)."""
+    return [library(fmus, platform, version, m) for m in (native.MANIPULATOR, native.REFERENCE)]
 
 
 def compiler(platform):
@@ -103,7 +109,8 @@ def linux_trace(fmus, hosts, tmp_path_factory):
     comparisons; tests/test_native.py shows it equals the library bit for bit)."""
     csv = tmp_path_factory.mktemp("trace") / "linux64.csv"
     run = subprocess.run([str(hosts(platforms.NATIVE)), "trace",
-                          str(library(fmus, platforms.NATIVE, 2)), str(csv)],
+                          str(library(fmus, platforms.NATIVE, 2)),
+                          *map(str, loop_libraries(fmus, platforms.NATIVE, 2)), str(csv)],
                          env=NO_PYTHON_ENV, capture_output=True, text=True)
     assert run.returncode == 0, run.stderr
     return np.loadtxt(csv, delimiter=",", skiprows=1)
@@ -113,13 +120,14 @@ def linux_trace(fmus, hosts, tmp_path_factory):
 def test_every_platform_binary_is_in_its_fmu(fmus):
     for p in platforms.PLATFORMS:
         compiler(p)
-    for version, name in ((2, FMI2), (3, FMI3)):
-        with zipfile.ZipFile(fmus[name]) as z:
-            binaries = {n for n in z.namelist() if n.startswith("binaries/")}
-            assert "sources/model.c" in z.namelist()
-        assert binaries == {p.binary(version, "FixedTimeSMC") for p in platforms.PLATFORMS
-                            if p.folder(version)}
-        assert validate_fmu(str(fmus[name])) == [], name
+    for model in native.MODELS:
+        for version, name in model.fmu_names.items():
+            with zipfile.ZipFile(fmus[name]) as z:
+                binaries = {n for n in z.namelist() if n.startswith("binaries/")}
+                assert "sources/model.c" in z.namelist()
+            assert binaries == {p.binary(version, model.name) for p in platforms.PLATFORMS
+                                if p.folder(version)}
+            assert validate_fmu(str(fmus[name])) == [], name
 
 
 def test_windows_dlls_import_only_system_dlls(fmus, hosts):
@@ -129,7 +137,8 @@ def test_windows_dlls_import_only_system_dlls(fmus, hosts):
     compiler(p)
     objdump = require_tool("x86_64-w64-mingw32-objdump")
     system = re.compile(r"^(kernel32|msvcrt|ucrtbase|api-ms-win-crt-[a-z0-9-]+)\.dll$", re.I)
-    for path in (library(fmus, p, 2), library(fmus, p, 3), hosts(p)):
+    for path in (library(fmus, p, 2), library(fmus, p, 3), *loop_libraries(fmus, p, 2),
+                 *loop_libraries(fmus, p, 3), hosts(p)):
         dump = subprocess.run([objdump, "-p", str(path)], check=True, capture_output=True,
                               text=True).stdout
         dlls = re.findall(r"DLL Name: (\S+)", dump)
@@ -174,9 +183,11 @@ def test_build_platforms_option_and_skipped_platforms(tmp_path, monkeypatch, cap
 def test_trace_equals_the_linux_x86_64_trace(fmus, hosts, linux_trace, platform, version,
                                              request, tmp_path):
     csv = tmp_path / "trace.csv"
-    run = run_host(platform, request, hosts, "trace", library(fmus, platform, version), csv)
+    run = run_host(platform, request, hosts, "trace", library(fmus, platform, version),
+                   *loop_libraries(fmus, platform, version), csv)
     assert run.returncode == 0, run.stdout + run.stderr
-    assert f"trace: FMI {version}.0, 10001 rows; libpython loaded: no" in run.stdout
+    assert (f"trace: FMI {version}.0 controller, FMI {version}.0 plant and reference, "
+            "10001 rows; libpython loaded: no") in run.stdout
     lines = csv.read_text().splitlines()
     assert lines[0] == ",".join(simulate.COLUMNS) and len(lines) == 10002
     trace = np.loadtxt(csv, delimiter=",", skiprows=1)
@@ -201,7 +212,8 @@ def test_host_check_on_each_platform(fmus, hosts, platform, request):
     """The error paths and FMU states of `host check`, both versions in one process where
     the platform has both (FMI 3.0's u equal to FMI 2.0's, bit for bit)."""
     libs = [library(fmus, platform, v) if platform.folder(v) else "-" for v in (2, 3)]
-    run = run_host(platform, request, hosts, "check", *libs)
+    run = run_host(platform, request, hosts, "check", *libs,
+                   *loop_libraries(fmus, platform, 2 if platform.fmi2 else 3))
     assert run.returncode == 0, run.stdout + run.stderr
     n = int(re.search(r"check: (\d+) checks, 0 failed", run.stdout).group(1))
     assert n > (400 if platform.fmi2 else 15)

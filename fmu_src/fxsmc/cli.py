@@ -340,6 +340,9 @@ def cmd_bench(args):
     scenarios.overrides(args.scenario)                  # a bad name fails before any work
     if args.repeat < 1:
         raise UsageError(f"--repeat {args.repeat}: must be >= 1")
+    if args.profile:
+        bench.profile(args.scenario)
+        return
     if args.campaign:
         from . import campaign
         result = campaign.scale_benchmark(args.runs, args.scenario,
@@ -476,6 +479,8 @@ def build_parser():
                    "batched tasks)")
     s.add_argument("--runs", type=int, default=20, help="runs per campaign measurement "
                    "(the native engine runs 20 times as many)")
+    s.add_argument("--profile", action="store_true", help="instead: cProfile of one run of "
+                   "the all-native SSP in the fmpy master (where its time per step goes)")
     s.set_defaults(func=cmd_bench)
 
     def campaign_opts(q):

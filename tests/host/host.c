@@ -1,21 +1,27 @@
-/* host.c: a small FMI host in C99 for the native FixedTimeSMC FMU, with no Python anywhere.
+/* host.c: a small FMI host in C99 for the native FMUs, with no Python anywhere.
 
    Portable: POSIX (dlopen) and Windows (LoadLibrary), cross-built for each platform the FMUs
-   ship (fxsmc.platforms), run natively, under wine or under qemu. It loads the FMU's shared
-   library and, against a C port of the in-process plant
-   (fxsmc.plant.Manipulator.advance, RK4 with u held over each step, split at the
-   disturbance's jumps) and the time sampling of fxsmc.simulate.run, runs Example 1, case 1.
+   ship (fxsmc.platforms), run natively, under wine or under qemu. It loads the controller
+   FMU's shared library and the plant's and reference's (Manipulator, Reference: the native
+   FMUs, the one C plant) and runs Example 1, case 1 in the order of fxsmc.simulate.run (a
+   Gauss-Seidel master: the controller steps on the samples at t_k, then the plant on its u,
+   then the reference).
 
-     host trace <lib> <out.csv>           closed loop 0..10 s, 1 ms; CSV trace with the columns
-                                          of fxsmc.simulate.COLUMNS, one row per step (10001);
-                                          lib is an FMI 2.0 or FMI 3.0 binary (found by its API)
-     host bench <fmi2 lib> [repeats]      µs per set + doStep + get (median over chunks)
-     host check <fmi2 lib|-> <fmi3 lib|-> error paths, FMU states and a 200-step loop of both
-                                          FMUs in one process (or of the one given: "-" for
-                                          a version the platform has no binary of); exit code
-                                          0 if all as expected (the tests run it under valgrind)
+     host trace <ctrl> <plant> <ref> <out.csv>
+                     closed loop 0..10 s, 1 ms; CSV trace with the columns of
+                     fxsmc.simulate.COLUMNS, one row per step (10001); each lib an FMI 2.0 or
+                     FMI 3.0 binary (found by its API)
+     host bench <fmi2 ctrl> <plant> <ref> [repeats]
+                     µs per controller set + doStep + get, and per step of the whole loop
+                     of three FMUs (median over chunks)
+     host check <fmi2 ctrl|-> <fmi3 ctrl|-> <plant> <ref>
+                     error paths, FMU states and a 200-step loop of both controller FMUs in
+                     one process (or of the one given: "-" for a version the platform has no
+                     binary of), the plant's errors and FMU states; exit code 0 if all as
+                     expected (the tests run it under valgrind)
 
-   Value references come from the FMU's generated header (sources/fxsmc_variables.h). */
+   Value references come from the FMUs' generated headers (sources/fxsmc_variables.h, and
+   host_variables.h with the plant's and reference's, prefixed, made by fxsmc.native). */
 #define _POSIX_C_SOURCE 200809L
 
 #ifdef _WIN32
@@ -33,100 +39,7 @@
 #include "fmi2FunctionTypes.h"
 #include "fmi3FunctionTypes.h"
 #include "fxsmc_variables.h"
-
-/* libm through read-only volatile pointers, as in the FMU: no compile-time folding, the
-   same calls as CPython's math module makes. */
-static double (*volatile const libm_sin)(double) = sin;
-static double (*volatile const libm_cos)(double) = cos;
-static double (*volatile const libm_pow)(double, double) = pow;
-
-/* -- the plant: fxsmc.plant with the parameters of example1-case1 ----------------------------- */
-typedef struct {
-    double m, b, n;             /* true inertia, viscous friction, gravity torque */
-    double mn, bn, nn;          /* nominal ones, for f_nominal */
-    double max_step;
-    double jumps[2];            /* Example 1's disturbance jumps at t = 2 and t = 6 */
-} Plant;
-
-static const Plant plant = {1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1e-3, {2.0, 6.0}};
-
-/* Disturbance.piece: the smooth piece in force at t (a jump belongs to what follows). */
-static int piece(double t)
-{
-    int i = 0;
-    while (i < 2 && t >= plant.jumps[i])
-        i++;
-    return i;
-}
-
-/* Example 1: 0.5 cos t for t < 2; 0.5 cos t + 2 for 2 <= t < 6; -1 for t >= 6. */
-static double disturbance_piece(int i, double t)
-{
-    if (i == 0) return 0.5 * libm_cos(t);
-    if (i == 1) return 0.5 * libm_cos(t) + 2.0;
-    return -1.0;
-}
-
-static double disturbance(double t) { return disturbance_piece(piece(t), t); }
-
-static double f_nominal(double q, double qd)
-{
-    return -(plant.bn * qd + plant.nn * libm_sin(q)) / plant.mn;
-}
-
-/* Reference("sine", amplitude 1, frequency 1, phase 0, offset 0). */
-static void reference(double t, double *q_r, double *qd_r, double *qdd_r)
-{
-    const double a = 1.0, w = 1.0, phase = 0.0, offset = 0.0;
-    double x = w * t + phase, s = libm_sin(x), c = libm_cos(x);
-    *q_r = offset + a * s;
-    *qd_r = a * w * c;
-    *qdd_r = -a * libm_pow(w, 2.0) * s;
-}
-
-static double acc(double u, int d, double s, double x, double v)
-{
-    return (u + disturbance_piece(d, s) - plant.b * v - plant.n * libm_sin(x)) / plant.m;
-}
-
-/* _rk4: one classical RK4 step of q'' = (u + d(t) - b q' - n sin q)/m. */
-static void rk4(double *q, double *qd, double t, double dt, double u, int d)
-{
-    double h2 = 0.5 * dt, a1, a2, a3, a4, v2, v3, v4, q0 = *q, qd0 = *qd;
-    a1 = acc(u, d, t, q0, qd0);
-    a2 = acc(u, d, t + h2, q0 + h2 * qd0, qd0 + h2 * a1);
-    v2 = qd0 + h2 * a1;
-    a3 = acc(u, d, t + h2, q0 + h2 * v2, qd0 + h2 * a2);
-    v3 = qd0 + h2 * a2;
-    a4 = acc(u, d, t + dt, q0 + dt * v3, qd0 + dt * a3);
-    v4 = qd0 + dt * a3;
-    *q = q0 + dt / 6.0 * (qd0 + 2.0 * v2 + 2.0 * v3 + v4);
-    *qd = qd0 + dt / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
-}
-
-/* Manipulator.advance: (q, q') at t + h, u held, d split at its jumps, each stretch cut into
-   equal RK4 steps no longer than max_step. */
-static void advance(double *q, double *qd, double t, double h, double u)
-{
-    double end = t + h, eps = 1e-12 * (fabs(end) > 1.0 ? fabs(end) : 1.0), cuts[3], a, dt;
-    int n = 0, j, d;
-    long k, i;
-    for (j = 0; j < 2; j++)
-        if (t + eps < plant.jumps[j] && plant.jumps[j] < end - eps)
-            cuts[n++] = plant.jumps[j];
-    cuts[n++] = end;
-    a = t;
-    for (j = 0; j < n; j++) {
-        d = piece(0.5 * (a + cuts[j]));
-        k = (long)ceil((cuts[j] - a) / plant.max_step - 1e-9);
-        if (k < 1)
-            k = 1;
-        dt = (cuts[j] - a) / (double)k;
-        for (i = 0; i < k; i++)
-            rk4(q, qd, a + (double)i * dt, dt, u, d);
-        a = cuts[j];
-    }
-}
+#include "host_variables.h"
 
 /* -- loading the FMUs: the platform shim ----------------------------------------------------- */
 #ifdef _WIN32
@@ -356,20 +269,184 @@ static fmi2Component start2(const Fmi2 *api, const fmi2CallbackFunctions *cb)
     return c;
 }
 
-/* One step of the loop of fxsmc.simulate.run: the inputs at t, doStep(t, h), the outputs. */
+/* -- the plant and the reference: their native FMUs ---------------------------------------- */
+/* One FMU of either FMI version (found by the functions its library exports). */
 typedef struct {
-    double q, qd, t_sample;     /* the plant's state and when it (and the reference) sampled */
-    double u_applied;           /* what the plant integrated over the last step */
+    const char *name;
+    int version;
+    Fmi2 api2;
+    fmi2CallbackFunctions cb;
+    fmi2Component c2;
+    Fmi3 api3;
+    fmi3Instance c3;
+    Log log;
+} Unit;
+
+static int lib_version(const char *path)
+{
+    void *lib = open_library(path);
+    int version = find_sym(lib, "fmi3InstantiateCoSimulation") != NULL ? 3 : 2;
+    close_library(lib);
+    return version;
+}
+
+static void unit_fail(const Unit *u, const char *what)
+{
+    fprintf(stderr, "host: %s: %s failed: %s\n", u->name, what, u->log.last);
+    exit(1);
+}
+
+static void unit_initialize(Unit *u)
+{
+    if (u->version == 2) {
+        if (u->api2.setupExperiment(u->c2, fmi2False, 0.0, 0.0, fmi2False, 0.0) != fmi2OK
+            || u->api2.enterInitializationMode(u->c2) != fmi2OK
+            || u->api2.exitInitializationMode(u->c2) != fmi2OK)
+            unit_fail(u, "initialization");
+    } else if (u->api3.enterInitializationMode(u->c3, fmi3False, 0.0, 0.0, fmi3False, 0.0)
+               != fmi3OK || u->api3.exitInitializationMode(u->c3) != fmi3OK) {
+        unit_fail(u, "initialization");
+    }
+}
+
+static void unit_open(Unit *u, const char *path, const char *name, const char *guid,
+                      const char *token)
+{
+    memset(u, 0, sizeof *u);
+    u->name = name;
+    u->version = lib_version(path);
+    if (u->version == 2) {
+        u->api2 = load2(path);
+        u->cb = callbacks(&u->log);
+        u->c2 = u->api2.instantiate(name, fmi2CoSimulation, guid, NULL, &u->cb, fmi2False,
+                                    fmi2False);
+        if (u->c2 == NULL)
+            unit_fail(u, "instantiate");
+    } else {
+        u->api3 = load3(path);
+        u->c3 = u->api3.instantiate(name, token, NULL, fmi3False, fmi3False, fmi3False,
+                                    fmi3False, NULL, 0, &u->log, logger3, NULL);
+        if (u->c3 == NULL)
+            unit_fail(u, "instantiate");
+    }
+    unit_initialize(u);
+}
+
+/* Reset and initialize again (the start values: example1-case1's plant and reference). */
+static void unit_restart(Unit *u)
+{
+    if ((u->version == 2 ? (int)u->api2.reset(u->c2) : (int)u->api3.reset(u->c3)) != 0)
+        unit_fail(u, "reset");
+    unit_initialize(u);
+}
+
+static int unit_set(Unit *u, const fmi2ValueReference *vr, size_t n, const double *v)
+{
+    if (u->version == 2)
+        return u->api2.setReal(u->c2, vr, n, v) == fmi2OK ? 0 : -1;
+    return u->api3.setFloat64(u->c3, (const fmi3ValueReference *)vr, n, v, n) == fmi3OK ? 0 : -1;
+}
+
+static int unit_get(Unit *u, const fmi2ValueReference *vr, size_t n, double *v)
+{
+    if (u->version == 2)
+        return u->api2.getReal(u->c2, vr, n, v) == fmi2OK ? 0 : -1;
+    return u->api3.getFloat64(u->c3, (const fmi3ValueReference *)vr, n, v, n) == fmi3OK ? 0 : -1;
+}
+
+static int unit_step(Unit *u, double t, double h)
+{
+    fmi3Boolean event, terminate, early;
+    fmi3Float64 last;
+    if (u->version == 2)
+        return u->api2.doStep(u->c2, t, h, fmi2True) == fmi2OK ? 0 : -1;
+    return u->api3.doStep(u->c3, t, h, fmi3True, &event, &terminate, &early, &last) == fmi3OK
+           ? 0 : -1;
+}
+
+static void unit_close(Unit *u)
+{
+    if (u->version == 2) {
+        u->api2.terminate(u->c2);
+        u->api2.freeInstance(u->c2);
+        close_library(u->api2.lib);
+    } else {
+        u->api3.terminate(u->c3);
+        u->api3.freeInstance(u->c3);
+        close_library(u->api3.lib);
+    }
+}
+
+/* The plant's and reference's libraries (the command line's). */
+static const char *plant_lib, *reference_lib;
+
+static const fmi2ValueReference PLANT_OUT[5] = {PLANT_VR_q, PLANT_VR_qd, PLANT_VR_d,
+                                                PLANT_VR_u_applied, PLANT_VR_f_nominal};
+static const fmi2ValueReference PLANT_U = PLANT_VR_u;
+static const fmi2ValueReference REFERENCE_OUT[3] = {REFERENCE_VR_q_ref, REFERENCE_VR_qd_ref,
+                                                    REFERENCE_VR_qdd_ref};
+
+/* The loop around the controller: the plant and the reference FMUs and their samples. */
+typedef struct {
+    Unit plant, reference;
+    double y[5];                /* the plant's q, qd, d, u_applied, f_nominal at t_sample */
+    double r[3];                /* the reference's q_r, q_r', q_r'' at t_sample */
+    double t_sample;
 } Loop;
 
-/* The controller's inputs (VR_IN order) of the loop's state. */
+static void loop_read(Loop *L)
+{
+    if (unit_get(&L->plant, PLANT_OUT, 5, L->y))
+        unit_fail(&L->plant, "getReal");
+    if (unit_get(&L->reference, REFERENCE_OUT, 3, L->r))
+        unit_fail(&L->reference, "getReal");
+}
+
+static void loop_start(Loop *L)
+{
+    unit_open(&L->plant, plant_lib, "plant", PLANT_GUID, PLANT_INSTANTIATION_TOKEN);
+    unit_open(&L->reference, reference_lib, "reference", REFERENCE_GUID,
+              REFERENCE_INSTANTIATION_TOKEN);
+    L->t_sample = 0.0;
+    loop_read(L);
+}
+
+static void loop_restart(Loop *L)
+{
+    unit_restart(&L->plant);
+    unit_restart(&L->reference);
+    L->t_sample = 0.0;
+    loop_read(L);
+}
+
+static void loop_end(Loop *L)
+{
+    unit_close(&L->plant);
+    unit_close(&L->reference);
+}
+
+/* The controller's inputs (VR_IN order) of the loop's samples. */
 static void loop_inputs(const Loop *L, double in[7])
 {
-    reference(L->t_sample, &in[2], &in[3], &in[4]);
-    in[0] = L->q;
-    in[1] = L->qd;
-    in[5] = f_nominal(L->q, L->qd);
-    in[6] = L->u_applied;
+    in[0] = L->y[0];
+    in[1] = L->y[1];
+    in[2] = L->r[0];
+    in[3] = L->r[1];
+    in[4] = L->r[2];
+    in[5] = L->y[4];
+    in[6] = L->y[3];
+}
+
+/* The plant and the reference over [t_k, t_k + h], the plant on the controller's u. */
+static void loop_advance(Loop *L, long k, double h, double u)
+{
+    double t = (double)k * h;
+    if (unit_set(&L->plant, &PLANT_U, 1, &u) || unit_step(&L->plant, t, h))
+        unit_fail(&L->plant, "doStep");
+    if (unit_step(&L->reference, t, h))
+        unit_fail(&L->reference, "doStep");
+    L->t_sample = t + h;
+    loop_read(L);
 }
 
 static int loop_step(const Fmi2 *api, fmi2Component c, Loop *L, long k, double h,
@@ -383,13 +460,6 @@ static int loop_step(const Fmi2 *api, fmi2Component c, Loop *L, long k, double h
     return 0;
 }
 
-static void loop_advance(Loop *L, long k, double h, double u)
-{
-    double t = (double)k * h;
-    L->u_applied = u;           /* no actuator limit in this scenario */
-    advance(&L->q, &L->qd, t, h, L->u_applied);
-    L->t_sample = t + h;
-}
 
 #ifdef _WIN32
 /* A Windows process: a Python DLL would be one of its loaded modules. */
@@ -490,7 +560,7 @@ static int trace(const char *so, const char *csv)
     const double h = 1e-3, stop = 10.0;
     const long n = (long)floor(stop / h + 0.5);     /* simulate.steps */
     static Controller ctl;
-    Loop L = {-1.0, 0.0, 0.0, 0.0};                  /* q0 = -1, qd0 = 0 */
+    static Loop L;                                   /* example1-case1: the FMUs' defaults */
     double in[7], out[5];
     long k;
     int py;
@@ -500,6 +570,7 @@ static int trace(const char *so, const char *csv)
         return 2;
     }
     controller_start(&ctl, so);
+    loop_start(&L);
     fprintf(f, "time,q,qd,q_ref,e1,e2,S,u,d,d_hat\n");
     for (k = 0; k <= n; k++) {
         if (controller_step(&ctl, &L, k, h, in, out)) {
@@ -507,17 +578,18 @@ static int trace(const char *so, const char *csv)
             return 1;
         }
         fprintf(f, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
-                (double)k * h, L.q, L.qd, in[2], out[2], out[3], out[1], out[0],
-                disturbance(L.t_sample), out[4]);
+                (double)k * h, L.y[0], L.y[1], in[2], out[2], out[3], out[1], out[0],
+                L.y[2], out[4]);
         if (k == n)
             break;
         loop_advance(&L, k, h, out[0]);
     }
     fclose(f);
     controller_end(&ctl);
+    loop_end(&L);
     py = python_loaded();
-    printf("trace: FMI %d.0, %ld rows; libpython loaded: %s\n", ctl.version, n + 1,
-           py ? "yes" : "no");
+    printf("trace: FMI %d.0 controller, FMI %d.0 plant and reference, %ld rows; libpython "
+           "loaded: %s\n", ctl.version, L.plant.version, n + 1, py ? "yes" : "no");
     return py ? 3 : 0;
 }
 
@@ -537,9 +609,10 @@ static int bench(const char *so, int repeats)
     Fmi2 api = load2(so);
     fmi2CallbackFunctions cb;
     fmi2Component c;
-    Loop L = {-1.0, 0.0, 0.0, 0.0};
-    double out[5], t0, sum = 0.0;
-    long k, nchunks = 0;
+    static Loop L;
+    static double loop_chunks[1000 * (N / CHUNK)];
+    double out[5], in[7], t0, sum = 0.0;
+    long k, nchunks = 0, nloop = 0;
     int r;
     memset(&log, 0, sizeof log);
     cb = callbacks(&log);
@@ -548,12 +621,37 @@ static int bench(const char *so, int repeats)
     /* The closed loop's inputs, recorded once: the timed loop replays them, so that the
        plant's own cost stays out of the numbers. */
     c = start2(&api, &cb);
+    loop_start(&L);
     for (k = 0; k < N; k++) {
         if (loop_step(&api, c, &L, k, h, inputs[k], out))
             return 1;
         loop_advance(&L, k, h, out[0]);
     }
     api.freeInstance(c);
+    /* The whole loop of three FMUs, as a C master runs it: per step the controller's
+       set + doStep + get, the plant's and the reference's. */
+    for (r = 0; r < repeats; r++) {
+        c = start2(&api, &cb);
+        loop_restart(&L);
+        for (k = 0; k < N; k += CHUNK) {
+            long j;
+            t0 = now();
+            for (j = k; j < k + CHUNK; j++) {
+                loop_inputs(&L, in);
+                api.setReal(c, VR_IN, 7, in);
+                api.doStep(c, (double)j * h, h, fmi2True);
+                api.getReal(c, VR_OUT, 5, out);
+                loop_advance(&L, j, h, out[0]);
+            }
+            loop_chunks[nloop++] = (now() - t0) / CHUNK * 1e6;
+        }
+        api.freeInstance(c);
+    }
+    loop_end(&L);
+    qsort(loop_chunks, (size_t)nloop, sizeof loop_chunks[0], compare_double);
+    printf("bench: loop step median %.4f us, min %.4f us (controller, plant and reference "
+           "FMUs, %ld steps in chunks of %d)\n", loop_chunks[nloop / 2], loop_chunks[0],
+           nloop * CHUNK, CHUNK);
     for (r = 0; r < repeats; r++) {
         c = start2(&api, &cb);
         for (k = 0; k < N; k += CHUNK) {
@@ -626,7 +724,7 @@ static void check_fmi2(const Fmi2 *api, double u_trace[200])
     fmi2Integer item;
     size_t size;
     fmi2Byte *bytes;
-    Loop L = {-1.0, 0.0, 0.0, 0.0};
+    static Loop L;
     long k;
     memset(&log, 0, sizeof log);
     cb = callbacks(&log);
@@ -725,6 +823,7 @@ static void check_fmi2(const Fmi2 *api, double u_trace[200])
 
     /* the closed loop, 200 steps; an FMU state at 100, serialized and restored */
     to_step_mode(api, c);
+    loop_start(&L);
     for (k = 0; k < 200; k++) {
         if (k == 100) {
             EXPECT(api->getFMUstate(c, &state) == fmi2OK, "getFMUstate");
@@ -740,7 +839,7 @@ static void check_fmi2(const Fmi2 *api, double u_trace[200])
     EXPECT(api->deSerializeFMUstate(c, bytes, size, &copy) == fmi2OK, "deserialize");
     EXPECT(api->setFMUstate(c, copy) == fmi2OK, "setFMUstate");
     /* replay from t = 0.1 with the plant state of then: recompute it from the start */
-    L.q = -1.0; L.qd = 0.0; L.t_sample = 0.0; L.u_applied = 0.0;
+    loop_restart(&L);
     for (k = 0; k < 100; k++)
         loop_advance(&L, k, 1e-3, u_trace[k]);
     for (k = 100; k < 200; k++) {
@@ -750,6 +849,7 @@ static void check_fmi2(const Fmi2 *api, double u_trace[200])
     }
     EXPECT(memcmp(u_again, u_trace + 100, sizeof u_again) == 0,
            "the restored state replays the same u, bit for bit");
+    loop_end(&L);
     bytes[size / 2] ^= 0x5a;
     EXPECT_ERROR(api->deSerializeFMUstate(c, bytes, size, &copy), log, "corrupted (checksum)");
     api->reset(c);
@@ -792,7 +892,7 @@ static void check_fmi3(const char *so, const double u_trace[200])
     fmi3Float64 last, in[7], out[5], t;
     size_t size;
     fmi3Byte *bytes;
-    Loop L = {-1.0, 0.0, 0.0, 0.0};
+    static Loop L;
     long k;
     int same = 1;
     memset(&log, 0, sizeof log);
@@ -822,12 +922,12 @@ static void check_fmi3(const char *so, const double u_trace[200])
     api.reset(c);
     api.enterInitializationMode(c, 0, 0.0, 0.0, 0, 0.0);
     api.exitInitializationMode(c);
+    loop_start(&L);
     for (k = 0; k < 200; k++) {
         double tk = (double)k * 1e-3;
         if (k == 100)
             EXPECT(api.getFMUState(c, &state) == fmi3OK, "fmi3 getFMUState");
-        reference(L.t_sample, &in[2], &in[3], &in[4]);
-        in[0] = L.q; in[1] = L.qd; in[5] = f_nominal(L.q, L.qd); in[6] = L.u_applied;
+        loop_inputs(&L, in);
         if (api.setFloat64(c, vr_in, 7, in, 7) != fmi3OK
             || api.doStep(c, tk, 1e-3, 1, &event, &terminate, &early, &last) != fmi3OK
             || api.getFloat64(c, vr_out, 5, out, 5) != fmi3OK) {
@@ -837,6 +937,7 @@ static void check_fmi3(const char *so, const double u_trace[200])
         same = same && (u_trace == NULL || out[0] == u_trace[k]);
         loop_advance(&L, k, 1e-3, out[0]);
     }
+    loop_end(&L);
     EXPECT(same, "FMI 3.0 gives the FMI 2.0 u, bit for bit (when both are loaded)");
     EXPECT(api.getFloat64(c, &vr_time, 1, &t, 1) == fmi3OK && fabs(t - 0.2) < 1e-12,
            "time is the end of the last step");
@@ -856,6 +957,78 @@ static void check_fmi3(const char *so, const double u_trace[200])
     close_library(api.lib);
 }
 
+/* The plant FMU (either version): a bad parameter and a non-finite input are errors naming
+   them; an FMU state got at 50 steps, serialized, deserialized and set replays the same
+   outputs, bit for bit. */
+static void check_plant(void)
+{
+    static Unit P;
+    const fmi2ValueReference vr_m = PLANT_VR_m, vr_d_ext = PLANT_VR_d_ext;
+    const double zero = 0.0, nan_ = strtod("nan", NULL), u = 0.5;
+    double first[5], again[5];
+    void *state = NULL, *copy = NULL;
+    unsigned char *bytes;
+    size_t size = 0;
+    int v2, ok;
+    long k;
+    unit_open(&P, plant_lib, "plant", PLANT_GUID, PLANT_INSTANTIATION_TOKEN);
+    v2 = P.version == 2;
+    unit_restart(&P);
+    EXPECT(v2 ? P.api2.reset(P.c2) == fmi2OK : P.api3.reset(P.c3) == fmi3OK, "plant reset");
+    if (v2) {
+        P.api2.setupExperiment(P.c2, fmi2False, 0.0, 0.0, fmi2False, 0.0);
+        P.api2.enterInitializationMode(P.c2);
+        unit_set(&P, &vr_m, 1, &zero);
+        ok = P.api2.exitInitializationMode(P.c2) == fmi2Error;
+    } else {
+        P.api3.enterInitializationMode(P.c3, fmi3False, 0.0, 0.0, fmi3False, 0.0);
+        unit_set(&P, &vr_m, 1, &zero);
+        ok = P.api3.exitInitializationMode(P.c3) == fmi3Error;
+    }
+    EXPECT(ok && strstr(P.log.last, "invalid parameter: m = 0: must be finite and > 0"),
+           "plant: m = 0 is an error naming m and its range");
+    unit_restart(&P);
+    EXPECT(unit_set(&P, &PLANT_U, 1, &u) == 0 && unit_step(&P, 0.0, 1e-3) == 0, "plant step");
+    unit_set(&P, &vr_d_ext, 1, &nan_);
+    EXPECT(unit_step(&P, 1e-3, 1e-3) != 0
+           && strstr(P.log.last, "input d_ext = nan at t = 0.001: must be finite"),
+           "plant: a NaN d_ext is an error naming it");
+    unit_restart(&P);
+    for (k = 0; k < 100; k++) {
+        if (k == 50)
+            EXPECT(v2 ? P.api2.getFMUstate(P.c2, &state) == fmi2OK
+                      : P.api3.getFMUState(P.c3, &state) == fmi3OK, "plant getFMUstate");
+        unit_set(&P, &PLANT_U, 1, &u);
+        unit_step(&P, (double)k * 1e-3, 1e-3);
+    }
+    unit_get(&P, PLANT_OUT, 5, first);
+    EXPECT(v2 ? P.api2.serializedFMUstateSize(P.c2, state, &size) == fmi2OK
+              : P.api3.serializedFMUStateSize(P.c3, state, &size) == fmi3OK, "plant size");
+    bytes = malloc(size);
+    EXPECT(v2 ? P.api2.serializeFMUstate(P.c2, state, (fmi2Byte *)bytes, size) == fmi2OK
+                && P.api2.deSerializeFMUstate(P.c2, (fmi2Byte *)bytes, size, &copy) == fmi2OK
+                && P.api2.setFMUstate(P.c2, copy) == fmi2OK
+              : P.api3.serializeFMUState(P.c3, state, bytes, size) == fmi3OK
+                && P.api3.deserializeFMUState(P.c3, bytes, size, &copy) == fmi3OK
+                && P.api3.setFMUState(P.c3, copy) == fmi3OK, "plant state round trip");
+    for (k = 50; k < 100; k++) {
+        unit_set(&P, &PLANT_U, 1, &u);
+        unit_step(&P, (double)k * 1e-3, 1e-3);
+    }
+    unit_get(&P, PLANT_OUT, 5, again);
+    EXPECT(memcmp(first, again, sizeof first) == 0,
+           "plant: the restored state replays the same outputs, bit for bit");
+    if (v2) {
+        P.api2.freeFMUstate(P.c2, &state);
+        P.api2.freeFMUstate(P.c2, &copy);
+    } else {
+        P.api3.freeFMUState(P.c3, &state);
+        P.api3.freeFMUState(P.c3, &copy);
+    }
+    free(bytes);
+    unit_close(&P);
+}
+
 /* so2 or so3 "-": the platform has no binary of that version; check the other alone. */
 static int check(const char *so2, const char *so3)
 {
@@ -869,19 +1042,30 @@ static int check(const char *so2, const char *so3)
         check_fmi3(so3, strcmp(so2, "-") != 0 ? u_trace : NULL);
     if (strcmp(so2, "-") != 0)
         close_library(api.lib);
+    check_plant();
     printf("check: %d checks, %d failed\n", checks, failures);
     return failures ? 1 : 0;
 }
 
 int main(int argc, char **argv)
 {
-    if (argc == 4 && strcmp(argv[1], "trace") == 0)
-        return trace(argv[2], argv[3]);
-    if ((argc == 3 || argc == 4) && strcmp(argv[1], "bench") == 0)
-        return bench(argv[2], argc == 4 ? atoi(argv[3]) : 20);
-    if (argc == 4 && strcmp(argv[1], "check") == 0)
+    if (argc == 6 && strcmp(argv[1], "trace") == 0) {
+        plant_lib = argv[3];
+        reference_lib = argv[4];
+        return trace(argv[2], argv[5]);
+    }
+    if ((argc == 5 || argc == 6) && strcmp(argv[1], "bench") == 0) {
+        plant_lib = argv[3];
+        reference_lib = argv[4];
+        return bench(argv[2], argc == 6 ? atoi(argv[5]) : 20);
+    }
+    if (argc == 6 && strcmp(argv[1], "check") == 0) {
+        plant_lib = argv[4];
+        reference_lib = argv[5];
         return check(argv[2], argv[3]);
-    fprintf(stderr, "usage: host trace <fmi2|fmi3 lib> <out.csv> | host bench <fmi2 lib> "
-                    "[repeats] | host check <fmi2 lib|-> <fmi3 lib|->\n");
+    }
+    fprintf(stderr, "usage: host trace <ctrl> <plant> <ref> <out.csv> | host bench <fmi2 ctrl> "
+                    "<plant> <ref> [repeats] | host check <fmi2 ctrl|-> <fmi3 ctrl|-> <plant> "
+                    "<ref>\n");
     return 2;
 }
