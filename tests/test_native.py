@@ -1,4 +1,4 @@
-"""The native controller FMUs (fmu_src/native, fxsmc.native): FMI validity, the interface of
+"""The native controller FMUs (fmu_src/controller/ on the glue fmu_src/native/, fxsmc.native): FMI validity, the interface of
 the pythonfmu face, equality with the library (closed loop on every scenario, seeded random
 inputs, every law), the strict error handling, FMU states, and a C host with no Python in
 the process: its trace, its timing, and valgrind on the FMU's error paths."""
