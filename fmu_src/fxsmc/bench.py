@@ -127,9 +127,9 @@ def run(scenario="example1-case1", repeat=5, log=print):
 def table(result):
     lines = [f"{result['scenario']}, {result['steps']} steps, median of {result['repeat']} "
              f"runs ({result['machine']})",
-             f"{'engine':48s} {'µs/step':>10s} {'min':>10s}"]
+             f"{'engine':66s} {'µs/step':>10s} {'min':>10s}"]
     for r in result["results"]:
-        lines.append(f"{r['engine']:48s} {r['us_per_step']:10.3f} {r['us_per_step_min']:10.3f}")
+        lines.append(f"{r['engine']:66s} {r['us_per_step']:10.3f} {r['us_per_step_min']:10.3f}")
     r = result["all_native_ratio"]
     lines.append(f"fmpy gauss-seidel: all native {r['fmpy']:.3f}x the time per step with the "
                  "pythonfmu plant+reference (target <= 0.6x)")
