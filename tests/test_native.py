@@ -1,4 +1,4 @@
-"""The native controller FMUs (fmu_src/native, fxsmc.native): FMI validity, the interface of
+"""The native controller FMUs (fmu_src/controller/ on the glue fmu_src/native/, fxsmc.native): FMI validity, the interface of
 the pythonfmu face, equality with the library (closed loop on every scenario, seeded random
 inputs, every law), the strict error handling, FMU states, and a C host with no Python in
 the process: its trace, its timing, and valgrind on the FMU's error paths."""
@@ -32,6 +32,7 @@ FMI2, FMI3 = "FixedTimeSMC-native", "FixedTimeSMC-fmi3"
 
 @pytest.fixture(scope="session")
 def native_fmus(tmp_path_factory):
+    """The controller's native FMUs, and the plant's and reference's (for the C host)."""
     return native.build_native(tmp_path_factory.mktemp("native"), log=lambda s: None)
 
 
@@ -127,7 +128,8 @@ def test_fmus_hold_binaries_sources_and_the_generated_header(native_fmus):
     with zipfile.ZipFile(native_fmus[FMI2]) as z:
         names = set(z.namelist())
     assert {"modelDescription.xml", "binaries/linux64/FixedTimeSMC.so", "sources/model.c",
-            "sources/fmi2.c", "sources/fmu.c", "sources/fxsmc_variables.h"} <= names
+            "sources/fmi2.c", "sources/fmu.c", "sources/variables.c",
+            "sources/fxsmc_variables.h"} <= names
     with zipfile.ZipFile(native_fmus[FMI3]) as z:
         names = set(z.namelist())
         header = z.read("sources/fxsmc_variables.h").decode()
@@ -144,7 +146,7 @@ def test_fmus_hold_binaries_sources_and_the_generated_header(native_fmus):
 
 
 def test_build_is_reproducible(native_fmus, tmp_path):
-    again = native.build_native(tmp_path, log=lambda s: None)
+    again = native.build_native(tmp_path, log=lambda s: None, models=(native.CONTROLLER,))
     for name in (FMI2, FMI3):
         assert again[name].read_bytes() == native_fmus[name].read_bytes(), name
 
@@ -192,7 +194,7 @@ def test_interface_equals_the_pythonfmu_face(native_fmus):
         else:
             assert mt.get("start") == pt.get("start"), name
     assert {p.name for p in parameters.TABLE if ours.get(p.name) is not None
-            and ours[p.name].get("variability") == "tunable"} == native.CONTROLLER_TUNABLE
+            and ours[p.name].get("variability") == "tunable"} == native.CONTROLLER.tunable
     def units(root):
         return [(u.get("name"), u.find("BaseUnit").attrib) for u in root.iter("Unit")]
     assert units(root2) == units(py_root)
@@ -615,8 +617,14 @@ def host(native_fmus, tmp_path_factory):
 
 def binary(native_fmus, name, platform=native.platforms.NATIVE):
     """The FMU's binary for `platform` (this machine's by default), unpacked."""
-    version = 2 if name == FMI2 else 3
-    return Path(unzipped(native_fmus[name])) / platform.binary(version, "FixedTimeSMC")
+    version = 3 if name.endswith("-fmi3") else 2
+    return Path(unzipped(native_fmus[name])) / platform.binary(version, name.split("-")[0])
+
+
+def loop_libs(native_fmus, version=2):
+    """The plant's and the reference's binaries, for the C host's loop."""
+    suffix = "native" if version == 2 else "fmi3"
+    return [str(binary(native_fmus, f"{m}-{suffix}")) for m in ("Manipulator", "Reference")]
 
 
 NO_PYTHON_ENV = {"PATH": "/usr/bin:/bin", "LC_ALL": "C"}
@@ -624,11 +632,11 @@ NO_PYTHON_ENV = {"PATH": "/usr/bin:/bin", "LC_ALL": "C"}
 
 def test_c_host_trace_equals_the_inprocess_trace(native_fmus, host, tmp_path):
     so, csv = binary(native_fmus, FMI2), tmp_path / "trace.csv"
-    run = subprocess.run([str(host), "trace", str(so), str(csv)], env=NO_PYTHON_ENV,
-                         capture_output=True, text=True, cwd=tmp_path)
+    run = subprocess.run([str(host), "trace", str(so), *loop_libs(native_fmus), str(csv)],
+                         env=NO_PYTHON_ENV, capture_output=True, text=True, cwd=tmp_path)
     assert run.returncode == 0, run.stderr
     assert "libpython loaded: no" in run.stdout      # from the host's /proc/self/maps
-    for path in (host, so):
+    for path in (host, so, *loop_libs(native_fmus)):
         if shutil.which("ldd"):
             assert "python" not in subprocess.run(["ldd", str(path)], capture_output=True,
                                                   text=True).stdout
@@ -646,9 +654,12 @@ def test_c_host_trace_equals_the_inprocess_trace(native_fmus, host, tmp_path):
 
 
 def test_c_host_timing(native_fmus, host):
-    run = subprocess.run([str(host), "bench", str(binary(native_fmus, FMI2)), "5"],
+    run = subprocess.run([str(host), "bench", str(binary(native_fmus, FMI2)),
+                          *loop_libs(native_fmus), "5"],
                          env=NO_PYTHON_ENV, capture_output=True, text=True, check=True)
-    median = float(re.search(r"median ([0-9.]+) us", run.stdout).group(1))
+    median = float(re.search(r"set\+doStep\+get median ([0-9.]+) us", run.stdout).group(1))
+    loop = float(re.search(r"loop step median ([0-9.]+) us", run.stdout).group(1))
+    assert median < loop
     print(run.stdout.strip())
     # The target is < 0.2 µs (measured ~0.12 µs on one core of the CI machine); the bound
     # here only catches gross regressions on a loaded machine.
@@ -657,17 +668,26 @@ def test_c_host_timing(native_fmus, host):
 
 @pytest.mark.skipif(shutil.which("valgrind") is None, reason="valgrind not installed")
 def test_c_host_under_valgrind_no_error_no_leak(native_fmus, host):
-    """Both FMUs in one process: every error path of the host's check mode (bad GUID,
-    NULL pointers, calls in the wrong state, bad parameters, NaN inputs, bad steps, corrupt
-    serialized states) and a 200-step closed loop with FMU states, under memcheck."""
+    """Both controller FMUs in one process with the plant and reference FMUs: every error
+    path of the host's check mode (bad GUID, NULL pointers, calls in the wrong state, bad
+    parameters, NaN inputs, bad steps, corrupt serialized states) and a 200-step closed loop
+    with FMU states, the plant's errors and FMU states, under memcheck; the FMI 3.0 plant
+    and reference the same way."""
     run = subprocess.run(["valgrind", "-q", "--error-exitcode=99", "--leak-check=full",
                           "--errors-for-leak-kinds=definite,indirect,possible",
                           str(host), "check", str(binary(native_fmus, FMI2)),
-                          str(binary(native_fmus, FMI3))],
+                          str(binary(native_fmus, FMI3)), *loop_libs(native_fmus)],
                          env=NO_PYTHON_ENV, capture_output=True, text=True)
     assert run.returncode == 0, run.stdout + run.stderr
     assert re.search(r"check: \d+ checks, 0 failed", run.stdout)
     assert "ERROR SUMMARY" not in run.stderr or "ERROR SUMMARY: 0" in run.stderr
+    run = subprocess.run(["valgrind", "-q", "--error-exitcode=99", "--leak-check=full",
+                          "--errors-for-leak-kinds=definite,indirect,possible",
+                          str(host), "check", "-", str(binary(native_fmus, FMI3)),
+                          *loop_libs(native_fmus, 3)],
+                         env=NO_PYTHON_ENV, capture_output=True, text=True)
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert re.search(r"check: \d+ checks, 0 failed", run.stdout)
 
 
 # -- the sources compile elsewhere ---------------------------------------------------------

@@ -9,8 +9,9 @@ A parameter set (one scenario) is one SSV per component, `<set>.<component>.ssv`
 holding only the names that component has (ssv:ParameterSet name="<set>" in all three), so
 that no tool meets a name it cannot bind (OMSimulator logs an error for each). The SSD binds
 example1-case1's three files; choosing another set (--parameter-set NAME) rebinds the three
-together. Choices (controller, disturbance, reference) are FMI Enumerations in the FMUs and
-ssv:Integer item values here (1..N, fxsmc.parameters.Parameter.items): OMSimulator's SSV
+together. Choices (controller, disturbance, reference) are Integers 1..N in the FMI 2.0 FMUs
+(Enumerations in FMI 3.0) and ssv:Integer item values here (fxsmc.parameters.Parameter.items):
+every engine applies those (libcosim ignores FMI 2.0 Enumerations); OMSimulator's SSV
 reader applies only ssv:Real, ssv:Integer and ssv:Boolean. The parameter's description
 carries the choice's name for the human reader.
 
@@ -35,16 +36,20 @@ NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
       "oms": "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"}
 SSD_NAME = "SystemStructure.ssd"
 DEFAULT_SET = "example1-case1"
-# The controller FMUs the package carries; the SSD runs the native one (no Python needed),
-# `--controller-fmu` picks another.
+# The FMUs the package carries. The SSD runs the native FMI 2.0 ones, so that the whole loop
+# needs no Python in any tool; `--controller-fmu` picks another controller, `--plant-fmu`
+# another plant and reference (together: both come from the same place).
 CONTROLLER_FMUS = {"native": "FixedTimeSMC-native.fmu", "python": "FixedTimeSMC.fmu",
                    "fmi3": "FixedTimeSMC-fmi3.fmu"}
+PLANT_FMUS = {"native": {"plant": "Manipulator-native.fmu", "reference": "Reference-native.fmu"},
+              "python": {"plant": "Manipulator.fmu", "reference": "Reference.fmu"}}
 # component name -> (FMU file, parameter rows, inputs, outputs)
 COMPONENTS = {
-    "reference": ("Reference.fmu", interface.REFERENCE_ROWS, [], interface.REFERENCE_OUTPUTS),
+    "reference": (PLANT_FMUS["native"]["reference"], interface.REFERENCE_ROWS, [],
+                  interface.REFERENCE_OUTPUTS),
     "controller": (CONTROLLER_FMUS["native"], interface.CONTROLLER_ROWS,
                    interface.CONTROLLER_INPUTS, interface.CONTROLLER_OUTPUTS),
-    "plant": ("Manipulator.fmu", interface.PLANT_ROWS, interface.PLANT_INPUTS,
+    "plant": (PLANT_FMUS["native"]["plant"], interface.PLANT_ROWS, interface.PLANT_INPUTS,
               interface.PLANT_OUTPUTS),
 }
 # Every connection of the loop: (from element, connector) -> (to element, connector).
@@ -214,71 +219,73 @@ def pack(path, fmus, source_dir):
         for f in sorted(Path(source_dir).iterdir()):
             if f.suffix in (".ssd", ".ssv"):
                 z.writestr(zipfile.ZipInfo(f.name, (2026, 1, 1, 0, 0, 0)), f.read_bytes())
-        files = {fmu for fmu, *_ in COMPONENTS.values()} | set(CONTROLLER_FMUS.values())
+        files = ({fmu for fmu, *_ in COMPONENTS.values()} | set(CONTROLLER_FMUS.values())
+                 | {f for choice in PLANT_FMUS.values() for f in choice.values()})
         for fmu in sorted(files):
             z.write(fmus[Path(fmu).stem], f"resources/{fmu}")
     return path
 
 
+def chosen_fmus(controller_fmu=None, plant_fmu=None):
+    """{component: FMU file in resources/} of the components whose FMU is not the SSD's."""
+    out = {}
+    if controller_fmu:
+        out["controller"] = CONTROLLER_FMUS[controller_fmu]
+    if plant_fmu:
+        out.update(PLANT_FMUS[plant_fmu])
+    return out
+
+
+def use_fmus(system, controller_fmu=None, plant_fmu=None):
+    """The system with its controller running CONTROLLER_FMUS[controller_fmu] and its plant
+    and reference PLANT_FMUS[plant_fmu] (None: the SSD's)."""
+    from fmpy import read_model_description
+    for name, file in chosen_fmus(controller_fmu, plant_fmu).items():
+        fmu = system.root / "resources" / file
+        if not fmu.is_file():
+            raise SspError(f"{system.source}: no resources/{fmu.name} (built by 'fxsmc build')")
+        comp = system.components[name]
+        md = read_model_description(str(fmu))
+        system.components[name] = Component(
+            comp.name, fmu, {v.name: (v.causality, v.type) for v in md.modelVariables},
+            comp.binding)
+    return system
+
+
 def use_controller(system, which):
     """The system with its controller component running CONTROLLER_FMUS[which]."""
-    from fmpy import read_model_description
-    fmu = system.root / "resources" / CONTROLLER_FMUS[which]
-    if not fmu.is_file():
-        raise SspError(f"{system.source}: no resources/{fmu.name} (built by 'fxsmc build')")
-    comp = system.components["controller"]
-    md = read_model_description(str(fmu))
-    system.components["controller"] = Component(
-        comp.name, fmu, {v.name: (v.causality, v.type) for v in md.modelVariables},
-        comp.binding)
-    return system
+    return use_fmus(system, controller_fmu=which)
+
+
+def needs_python(fmu):
+    """Whether an FMU needs a Python interpreter in the host: a pythonfmu FMU (its
+    generationTool, its resources/slavemodule.txt, or a binary linked to libpython)."""
+    import re
+    with zipfile.ZipFile(fmu) as z:
+        names = z.namelist()
+        md = z.read("modelDescription.xml").decode()
+        tool = re.search(r'generationTool="([^"]*)"', md)
+        if (tool and "python" in tool.group(1).lower()) or "resources/slavemodule.txt" in names:
+            return True
+        return any(re.search(rb"libpython|python3[0-9]*\.dll", z.read(n), re.I)
+                   for n in names if n.startswith("binaries/"))
 
 
 RUN_SET = "fxsmc-run"
 
 
-_INTEGER_COPIES = {}     # FMU path -> its copy with Enumerations declared as Integers
-
-
-def integer_copy(fmu):
-    """A copy of `fmu` (made once per process) whose modelDescription.xml declares each
-    Enumeration variable as an Integer with the same value reference and start: libcosim
-    0.10 ignores FMI 2.0 Enumeration variables ("variable type not supported"), so it could
-    not set the law. Nothing else changes: an Enumeration is read and set through
-    fmi2GetInteger/fmi2SetInteger, which is what libcosim then calls; the binary, the GUID
-    and every other variable are the FMU's own."""
-    import re
-    key = str(fmu)
-    if key not in _INTEGER_COPIES:
-        out = Path(tempfile.mkdtemp(prefix="fxsmc-integer-")) / Path(fmu).name
-        with zipfile.ZipFile(fmu) as src, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as z:
-            for info in src.infolist():
-                data = src.read(info)
-                if info.filename == "modelDescription.xml":
-                    data = re.sub(rb'<Enumeration declaredType="[^"]*" start="([0-9]+)"\s*/>',
-                                  rb'<Integer start="\1"/>', data)
-                z.writestr(info, data)
-        _INTEGER_COPIES[key] = out
-    return _INTEGER_COPIES[key]
-
-
 def write_run_folder(system, directory, values, wire_u_applied=True, controller_fmu=None,
-                     integer_enumerations=False):
+                     plant_fmu=None):
     """An SSP folder in `directory` that runs `values` in another tool (libcosim,
     OMSimulator): resources/ linked, the values as RUN_SET's SSVs, and a copy of the SSD
     bound to them, with the step of `values` for both masters, (optionally) without the
-    u_applied connection and with another controller FMU of the package.
-    integer_enumerations: the FMUs as `integer_copy` makes them (for libcosim)."""
+    u_applied connection and with another controller FMU, or plant and reference FMUs, of
+    the package. Returns the SSD's path."""
+    chosen = chosen_fmus(controller_fmu, plant_fmu)
     directory = Path(directory)
     for prefix, uri in NS.items():
         ET.register_namespace(prefix, uri)      # libcosim reads the prefixes literally
-    if integer_enumerations:
-        (directory / "resources").mkdir()
-        for fmu in (system.root / "resources").glob("*.fmu"):
-            (directory / "resources" / fmu.name).symlink_to(integer_copy(fmu))
-    else:
-        (directory / "resources").symlink_to(system.root / "resources",
-                                             target_is_directory=True)
+    (directory / "resources").symlink_to(system.root / "resources", target_is_directory=True)
     for name, text in ssv_documents(RUN_SET, values).items():
         (directory / name).write_text(text)
     tree = ET.parse(system.root / SSD_NAME)
@@ -287,9 +294,9 @@ def write_run_folder(system, directory, values, wire_u_applied=True, controller_
     for c in root.iterfind("ssd:System/ssd:Elements/ssd:Component", NS):
         for b in c.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", NS):
             b.set("source", ssv_name(RUN_SET, c.get("name")))
-        if controller_fmu and c.get("name") == "controller":
-            use_controller(system, controller_fmu)          # checks that the file is there
-            c.set("source", f"resources/{CONTROLLER_FMUS[controller_fmu]}")
+        if c.get("name") in chosen:
+            c.set("source", f"resources/{chosen[c.get('name')]}")
+    use_fmus(system, controller_fmu, plant_fmu)             # checks that the files are there
     for a in root.iter(f"{{{NS['osp']}}}FixedStepAlgorithm"):
         a.set("baseStepSize", step)
     for a in root.iter(f"{{{NS['oms']}}}FixedStepMaster"):
