@@ -10,15 +10,23 @@ def fmus(tmp_path_factory):
     return fmubuild.build(out, log=lambda s: None)
 
 
-def require_tool(name, path=None):
-    """The path of an external tool (`path` if the caller resolved it, else found on PATH).
-    Missing: the test is skipped with the reason, except under CI=true, where it fails, so
-    that tests needing a tool cannot silently stop running in CI (.ci/run installs them)."""
+def require_tool(name, path=None, find=None):
+    """The path of an external tool: `path` if the caller resolved it, else what `find()`
+    returns (its exception says what is missing), else found on PATH. Missing: the test is
+    skipped with the reason, except under CI=true, where it fails, so that tests needing a
+    tool cannot silently stop running in CI (.ci/run installs them)."""
     import os
     import shutil
-    found = path or shutil.which(name)
+    reason = f"{name} not found"
+    found = path
+    if found is None and find is not None:
+        try:
+            found = find()
+        except Exception as exc:        # the tool's own "not found" error
+            reason = f"{name}: {exc}"
+    elif found is None:
+        found = shutil.which(name)
     if found is None:
-        reason = f"{name} not found"
         if os.environ.get("CI") == "true":
             pytest.fail(f"{reason} (CI=true: every tool the tests need must be installed)")
         pytest.skip(reason)

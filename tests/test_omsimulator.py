@@ -11,6 +11,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 import pytest
 
+from conftest import require_tool
 from fxsmc import engines, scenarios, simulate, ssp, traces, validate
 from fxsmc.cli import main
 from fxsmc.engines import omsimulator
@@ -21,19 +22,9 @@ JACOBI = validate.load_tolerances(os.path.join(REF, "tolerances-jacobi.json"))
 GAUSS_SEIDEL = validate.load_tolerances(os.path.join(REF, "tolerances-gauss-seidel.json"))
 
 
-def require_tool(name, find):
-    """What find() returns; a skip naming what is missing, or a failure under CI=true."""
-    try:
-        return find()
-    except Exception as exc:            # the tool's own "not found" error
-        if os.environ.get("CI") == "true":
-            pytest.fail(f"{name} is required under CI=true: {exc}")
-        pytest.skip(str(exc))
-
-
 @pytest.fixture(scope="module")
 def oms():
-    return require_tool("OMSimulator", omsimulator.find)
+    return require_tool("OMSimulator", find=omsimulator.find)
 
 
 @pytest.fixture(scope="module")
