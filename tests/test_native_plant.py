@@ -157,13 +157,7 @@ def assert_same_trace(a, b):
         assert np.array_equal(a[c].view(np.uint64), b[c].view(np.uint64)), c
 
 
-VARIANTS = [
-    ("example1-case1", {}),
-    ("example1-case2", {}),
-    ("example1-case3", {}),
-    ("example2-proposed", {}),
-    ("example2-li", {}),
-    ("example2-liu", {}),
+VARIANTS = [(name, {}) for name in scenarios.SCENARIOS] + [
     ("example1-case1", {"controller": "proposed-as-printed", "stop": 3.0}),
     ("example1-case1", {"controller": "proposed-discontinuous", "stop": 3.0}),
     ("example1-case1", {"noise_q": 1e-3, "noise_qd": 1e-2, "noise_seed": 3.0, "stop": 4.0}),
