@@ -115,7 +115,7 @@ def test_sweep_cli_writes_runs_summary_and_plot(tmp_path, capsys):
 def test_an_existing_scheduler_by_address(tmp_path):
     from distributed import LocalCluster
     with LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
-                      dashboard_address=None) as cluster:
+                      dashboard_address=campaign.DASHBOARD) as cluster:
         rows = campaign.execute(tmp_path, "example1-case1", [campaign.parse_vary("q0=-1,1")],
                                 {"stop": 0.2}, scheduler=cluster.scheduler_address)
     assert [r["status"] for r in rows] == ["ok", "ok"]

@@ -6,7 +6,7 @@ import shutil
 
 import pytest
 
-from fxsmc import bounds, tune
+from fxsmc import bounds, campaign, tune
 from fxsmc.cli import main
 
 SHORT = {"stop": 0.5}            # short loops: the search logic is what is tested
@@ -17,7 +17,7 @@ def scheduler():
     """One 2-worker LocalCluster for the module (starting one per test costs seconds)."""
     from distributed import LocalCluster
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                      dashboard_address=None, silence_logs=40) as cluster:
+                      dashboard_address=campaign.DASHBOARD, silence_logs=40) as cluster:
         yield cluster.scheduler_address
 
 

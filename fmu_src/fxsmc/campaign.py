@@ -302,6 +302,11 @@ def evaluate(client, scenario, fixed, todo, engine, resources, label="runs", log
         yield from fut.result()
 
 
+# The dashboard on a free port: `None` still means the default 8787, which a second cluster
+# (another campaign, a user's own) finds taken and warns about.
+DASHBOARD = ":0"
+
+
 class _client:
     """A Dask client on an existing scheduler, or on a LocalCluster of one worker process
     per core (one thread each: a run is pure Python and holds the GIL)."""
@@ -317,7 +322,7 @@ class _client:
         else:
             n = self.workers or os.cpu_count() or 1
             self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                        dashboard_address=None, silence_logs=40)
+                                        dashboard_address=DASHBOARD, silence_logs=40)
             self.client = Client(self.cluster)
         return self.client
 
@@ -349,7 +354,7 @@ def scale_benchmark(n_runs=20, scenario="example1-case1", log=print, native_runs
     for workers, engine, runs_ in ((1, "inprocess", plan), (2, "inprocess", plan),
                                    (2, "fmpy", plan), (2, "native", native_plan)):
         with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                          dashboard_address=None, silence_logs=40) as cluster, \
+                          dashboard_address=DASHBOARD, silence_logs=40) as cluster, \
                 Client(cluster) as client:
             # warm-up: import fxsmc (and unpack the FMUs, load the library) on every worker
             wait([client.submit(run_one, scenario, {"stop": 0.01}, {"q0": float(i)}, engine,

@@ -242,7 +242,8 @@ FxStatus fx_reset(FxInstance *inst, const char *fn)
 }
 
 /* doStep: the communication point must be the FMU's current time (where the last step
-   ended, or the start time): the observer differentiates over the step actually taken. */
+   ended, or the start time): a model advances over the steps actually taken (the
+   controller's observer differentiates over them, the plant integrates them). */
 FxStatus fx_do_step(FxInstance *inst, const char *fn, double t, double h)
 {
     char a[32], b[32];
