@@ -490,76 +490,22 @@ static int python_loaded(void)
 #endif
 
 /* -- trace ------------------------------------------------------------------------------------ */
-/* The controller in either FMI version: which one, from the functions the library exports. */
-typedef struct {
-    int version;
-    Fmi2 api2;
-    fmi2CallbackFunctions cb;
-    fmi2Component c2;
-    Fmi3 api3;
-    fmi3Instance c3;
-    Log log;
-} Controller;
-
-static void controller_start(Controller *ctl, const char *path)
+/* The controller's step in the loop: its inputs from the loop's samples, its outputs
+   (VR_OUT order). The controller is a Unit like the plant and the reference. */
+static int controller_step(Unit *ctl, Loop *L, long k, double h, double in[7], double out[5])
 {
-    void *lib = open_library(path);
-    ctl->version = find_sym(lib, "fmi3InstantiateCoSimulation") != NULL ? 3 : 2;
-    close_library(lib);
-    memset(&ctl->log, 0, sizeof ctl->log);
-    if (ctl->version == 2) {
-        ctl->api2 = load2(path);
-        ctl->cb = callbacks(&ctl->log);
-        ctl->c2 = start2(&ctl->api2, &ctl->cb);
-        return;
-    }
-    ctl->api3 = load3(path);
-    ctl->c3 = ctl->api3.instantiate("controller", FX_INSTANTIATION_TOKEN, NULL, fmi3False,
-                                    fmi3False, fmi3False, fmi3False, NULL, 0, &ctl->log,
-                                    logger3, NULL);
-    if (ctl->c3 == NULL
-        || ctl->api3.enterInitializationMode(ctl->c3, fmi3False, 0.0, 0.0, fmi3False, 0.0)
-           != fmi3OK
-        || ctl->api3.exitInitializationMode(ctl->c3) != fmi3OK) {
-        fprintf(stderr, "host: the FMU did not initialize: %s\n", ctl->log.last);
-        exit(1);
-    }
-}
-
-static int controller_step(Controller *ctl, Loop *L, long k, double h, double in[7],
-                           double out[5])
-{
-    fmi3Boolean event, terminate, early;
-    fmi3Float64 last;
-    if (ctl->version == 2)
-        return loop_step(&ctl->api2, ctl->c2, L, k, h, in, out);
     loop_inputs(L, in);
-    if (ctl->api3.setFloat64(ctl->c3, VR_IN, 7, in, 7) != fmi3OK
-        || ctl->api3.doStep(ctl->c3, (double)k * h, h, fmi3True, &event, &terminate, &early,
-                            &last) != fmi3OK
-        || ctl->api3.getFloat64(ctl->c3, VR_OUT, 5, out, 5) != fmi3OK)
+    if (unit_set(ctl, VR_IN, 7, in) || unit_step(ctl, (double)k * h, h)
+        || unit_get(ctl, VR_OUT, 5, out))
         return -1;
     return 0;
-}
-
-static void controller_end(Controller *ctl)
-{
-    if (ctl->version == 2) {
-        ctl->api2.terminate(ctl->c2);
-        ctl->api2.freeInstance(ctl->c2);
-        close_library(ctl->api2.lib);
-    } else {
-        ctl->api3.terminate(ctl->c3);
-        ctl->api3.freeInstance(ctl->c3);
-        close_library(ctl->api3.lib);
-    }
 }
 
 static int trace(const char *so, const char *csv)
 {
     const double h = 1e-3, stop = 10.0;
     const long n = (long)floor(stop / h + 0.5);     /* simulate.steps */
-    static Controller ctl;
+    static Unit ctl;
     static Loop L;                                   /* example1-case1: the FMUs' defaults */
     double in[7], out[5];
     long k;
@@ -569,7 +515,7 @@ static int trace(const char *so, const char *csv)
         fprintf(stderr, "host: cannot write %s\n", csv);
         return 2;
     }
-    controller_start(&ctl, so);
+    unit_open(&ctl, so, "controller", FX_GUID, FX_INSTANTIATION_TOKEN);
     loop_start(&L);
     fprintf(f, "time,q,qd,q_ref,e1,e2,S,u,d,d_hat\n");
     for (k = 0; k <= n; k++) {
@@ -585,7 +531,7 @@ static int trace(const char *so, const char *csv)
         loop_advance(&L, k, h, out[0]);
     }
     fclose(f);
-    controller_end(&ctl);
+    unit_close(&ctl);
     loop_end(&L);
     py = python_loaded();
     printf("trace: FMI %d.0 controller, FMI %d.0 plant and reference, %ld rows; libpython "
