@@ -260,6 +260,23 @@ static int smoothed_power_failed(const FxSmoothedPower *sp, const char *p_name,
     return -1;
 }
 
+/* controllers.Li(k1, k2, k3, k4, alpha1, alpha2, r1, r2, xi); the names of alpha1's and
+   xi's parameters are for the message when the C1 replacement cannot be made. */
+static int make_li(FxLi *li, double k1, double k2, double k3, double k4, double alpha1,
+                   double alpha2, double r1, double r2, double xi, const char *alpha1_name,
+                   const char *xi_name, char *msg, size_t size)
+{
+    li->k1 = k1;
+    li->k2 = k2;
+    li->k3 = k3;
+    li->k4 = k4;
+    make_smoothed_power(&li->low, alpha1, xi);
+    li->alpha2 = alpha2;
+    li->r1 = r1;
+    li->r2 = r2;
+    return smoothed_power_failed(&li->low, alpha1_name, xi_name, msg, size);
+}
+
 /* make_law: the law named by the parameter 'controller', with its gains. */
 static int make_law(FxModel *m, char *msg, size_t size)
 {
@@ -278,25 +295,13 @@ static int make_law(FxModel *m, char *msg, size_t size)
         law->discontinuous.gain_S = v[VR_gamma] + v[VR_lambda2];
         return make_xi(&law->discontinuous.xi, v[VR_k3], msg, size);
     case FX_LAW_LI:
-        law->li.k1 = v[VR_li_k1];
-        law->li.k2 = v[VR_li_k2];
-        law->li.k3 = v[VR_li_k3];
-        law->li.k4 = v[VR_li_k4];
-        make_smoothed_power(&law->li.low, v[VR_li_alpha1], v[VR_li_xi]);
-        law->li.alpha2 = v[VR_li_alpha2];
-        law->li.r1 = v[VR_li_r1];
-        law->li.r2 = v[VR_li_r2];
-        return smoothed_power_failed(&law->li.low, "li_alpha1", "li_xi", msg, size);
-    case FX_LAW_LIU:
-        law->li.k1 = v[VR_liu_k1];
-        law->li.k2 = v[VR_liu_k2];
-        law->li.k3 = v[VR_liu_c1];
-        law->li.k4 = v[VR_liu_c2];
-        make_smoothed_power(&law->li.low, v[VR_liu_alpha], v[VR_liu_xi]);
-        law->li.alpha2 = v[VR_liu_beta];
-        law->li.r1 = v[VR_liu_r1];
-        law->li.r2 = v[VR_liu_r2];
-        return smoothed_power_failed(&law->li.low, "liu_alpha", "liu_xi", msg, size);
+        return make_li(&law->li, v[VR_li_k1], v[VR_li_k2], v[VR_li_k3], v[VR_li_k4],
+                       v[VR_li_alpha1], v[VR_li_alpha2], v[VR_li_r1], v[VR_li_r2],
+                       v[VR_li_xi], "li_alpha1", "li_xi", msg, size);
+    case FX_LAW_LIU:                    /* controllers.Liu: Li's law under other names */
+        return make_li(&law->li, v[VR_liu_k1], v[VR_liu_k2], v[VR_liu_c1], v[VR_liu_c2],
+                       v[VR_liu_alpha], v[VR_liu_beta], v[VR_liu_r1], v[VR_liu_r2],
+                       v[VR_liu_xi], "liu_alpha", "liu_xi", msg, size);
     default:                                                  /* checked before */
         fx_append(msg, size, "invalid parameter: unknown controller");
         return -1;
