@@ -5,7 +5,7 @@ import pytest
 def fmus(tmp_path_factory):
     """The pythonfmu FMUs and ClosedLoop.ssp, built once per test session into a temporary
     folder: {"FixedTimeSMC": path, ..., "ClosedLoop": path to the .ssp}."""
-    from fxsmc import fmubuild
+    from fxsmc.fmi import build as fmubuild
     out = tmp_path_factory.mktemp("fmus")
     return fmubuild.build(out, log=lambda s: None)
 

@@ -1,8 +1,9 @@
 """Theorem bounds and their condition flags."""
 import pytest
 
-from fxsmc import bounds, scenarios
-from fxsmc.functions import xi_gains
+from fxsmc.paper import bounds
+from fxsmc import scenarios
+from fxsmc.paper.functions import xi_gains
 
 
 def by_name(**changes):

@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from fxsmc import campaign
+from fxsmc.campaigns import campaign
 from fxsmc.cli import main
 
 

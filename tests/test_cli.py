@@ -5,7 +5,7 @@ import os
 import pytest
 
 from fxsmc.cli import main
-from fxsmc.simulate import COLUMNS
+from fxsmc.engines.inprocess import COLUMNS
 
 BAD = [
     (["simulate", "--scenario", "nope", "--out", "{d}"], "unknown scenario"),

@@ -6,7 +6,10 @@ import pytest
 from fmpy.cross_check.validate_vendor_repo import validate_repo
 from fmpy.validation import validate_fmu
 
-from fxsmc import crosscheck, scenarios, simulate, traces
+from fxsmc.fmi import crosscheck
+from fxsmc import scenarios
+from fxsmc.engines import inprocess as simulate
+from fxsmc.results import traces
 
 
 @pytest.mark.parametrize("fmu", ["FixedTimeSMC-native", "FixedTimeSMC"])

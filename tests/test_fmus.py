@@ -12,9 +12,13 @@ import numpy as np
 import pytest
 from fmpy.validation import validate_fmu
 
-from fxsmc import engines, fmubuild, metrics, parameters, scenarios, simulate
+from fxsmc import models
+from fxsmc import engines, parameters, scenarios
+from fxsmc.fmi import build as fmubuild
+from fxsmc.results import metrics
+from fxsmc.engines import inprocess as simulate
 from fxsmc.engines.fmpy_master import FmuError, Unit, component_parameters
-from fxsmc.sampled import SampledController
+from fxsmc.paper.sampled import SampledController
 
 CTRL_INPUTS = ["q", "qd", "q_ref", "qd_ref", "qdd_ref", "f", "u_applied"]
 CTRL_OUTPUTS = ["u", "S", "e1", "e2", "d_hat"]
@@ -25,14 +29,14 @@ def model_description(path):
         return z.read("modelDescription.xml")
 
 
-@pytest.mark.parametrize("name", list(fmubuild.FACES))
+@pytest.mark.parametrize("name", [m.name for m in models.MODELS])
 def test_fmpy_validate_reports_no_problem(fmus, name):
     assert validate_fmu(str(fmus[name])) == []
 
 
 def test_build_is_reproducible(fmus, tmp_path):
     again = fmubuild.build(tmp_path, log=lambda s: None)
-    for name in fmubuild.FACES:
+    for name in (m.name for m in models.MODELS):
         assert model_description(again[name]) == model_description(fmus[name])
 
 
@@ -267,9 +271,10 @@ def test_measurement_noise_and_disturbance_scale_are_the_same_in_both_engines(fm
         "example1-case1", stop=1.0))["d"], rtol=0, atol=1e-15)
 
 
-FMU_ROWS = {"FixedTimeSMC": "CONTROLLER_ROWS", "FixedTimeSMC-native": "CONTROLLER_ROWS",
-            "FixedTimeSMC-fmi3": "CONTROLLER_ROWS", "Manipulator": "PLANT_ROWS",
-            "Reference": "REFERENCE_ROWS"}
+FMU_ROWS = {"FixedTimeSMC": models.CONTROLLER.rows,
+            "FixedTimeSMC-native": models.CONTROLLER.rows,
+            "FixedTimeSMC-fmi3": models.CONTROLLER.rows, "Manipulator": models.MANIPULATOR.rows,
+            "Reference": models.REFERENCE.rows}
 
 
 @pytest.mark.parametrize("name", list(FMU_ROWS))
@@ -281,11 +286,10 @@ def test_choices_are_integers_or_enumerations_and_outputs_have_no_direct_feedthr
     initialization."""
     from xml.etree import ElementTree
 
-    from fxsmc import interface
     with zipfile.ZipFile(fmus[name]) as z:
         root = ElementTree.fromstring(z.read("modelDescription.xml"))
     fmi3 = root.get("fmiVersion") == "3.0"
-    rows = [p for p in getattr(interface, FMU_ROWS[name]) if p.kind == "enum"]
+    rows = [p for p in FMU_ROWS[name] if p.kind == "enum"]
     assert rows
     for p in rows:
         if fmi3:

@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from fxsmc.functions import InvalidConstant, Phi, Xi, phi_gains, xi_gains
+from fxsmc.paper.functions import InvalidConstant, Phi, Xi, phi_gains, xi_gains
 
 
 def test_xi_gains_closed_form():
@@ -98,7 +98,7 @@ def test_time_derivative_of_odd_phi_along_a_trajectory():
 def test_power_is_c_pow_where_python_raises():
     """a ** p, with +inf where Python raises (a result too large, 0 ** negative): what the
     C model's pow returns, so both compute the same doubles on the way to a named error."""
-    from fxsmc.functions import power
+    from fxsmc.paper.functions import power
     assert power(1e300, 1.2) == math.inf            # (1e300) ** 1.2 raises OverflowError
     assert power(0.0, -0.5) == math.inf             # 0.0 ** -0.5 raises ZeroDivisionError
     assert power(1e-300, -2.0) == math.inf

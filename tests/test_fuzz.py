@@ -20,7 +20,9 @@ import zipfile
 from pathlib import Path
 
 import pytest
-from fxsmc import native
+from fxsmc import models
+from fxsmc.fmi import platforms
+from fxsmc.fmi import native
 
 HERE = Path(__file__).parent
 
@@ -32,17 +34,17 @@ def compiler():
     return next((cc for cc in ("gcc", "clang") if shutil.which(cc)), None)
 
 
-MODELS = {m.name: m for m in native.MODELS}
+MODELS = {m.name: m for m in models.MODELS}
 
 
-def fmu_sources(model=native.CONTROLLER):
+def fmu_sources(model=models.CONTROLLER):
     """{file name: text} of the C sources and generated header both native FMUs of a model
     ship in their sources/ folders (fmi2.c from one, fmi3.c from the other, the rest in
     both)."""
     files = {}
     with tempfile.TemporaryDirectory(prefix="fxsmc-fuzz-") as tmp:
         for path in native.build_native(tmp, log=lambda s: None, models=(model,),
-                                        targets=[native.platforms.NATIVE]).values():
+                                        targets=[platforms.NATIVE]).values():
             with zipfile.ZipFile(path) as z:
                 for name in z.namelist():
                     if name.startswith("sources/") and name.endswith((".c", ".h")):
@@ -61,7 +63,7 @@ def build_fuzzer(out, sources, mutate=None):
             (tmp / name).write_text(mutate(name, text) if mutate else text)
         c_files = sorted(n for n in sources if n.endswith(".c"))
         cmd = [compiler(), "-std=c99", "-g", "-O1", "-Wall", "-Wextra", "-Werror", *SANITIZE,
-               f"-I{tmp}", f"-I{native._fmi_headers()}", str(HERE / "fuzz" / "fuzz.c"),
+               f"-I{tmp}", f"-I{native.fmi_headers()}", str(HERE / "fuzz" / "fuzz.c"),
                *(str(tmp / n) for n in c_files),
                "-o", str(out), "-lm"]
         subprocess.run(cmd, check=True, capture_output=True, text=True)

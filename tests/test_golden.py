@@ -7,7 +7,9 @@ import os
 
 import pytest
 
-from fxsmc import golden, scenarios, simulate, traces
+from fxsmc.results import golden, traces
+from fxsmc import scenarios
+from fxsmc.engines import inprocess as simulate
 
 REF = os.path.join(os.path.dirname(__file__), "reference")
 SIGNALS = [c for c in simulate.COLUMNS if c != "time"]

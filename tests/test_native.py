@@ -1,4 +1,4 @@
-"""The native controller FMUs (fmu_src/controller/ on the glue fmu_src/native/, fxsmc.native): FMI validity, the interface of
+"""The native controller FMUs (fmu_src/controller/ on the glue fmu_src/glue/, fxsmc.fmi.native): FMI validity, the interface of
 the pythonfmu face, equality with the library (closed loop on every scenario, seeded random
 inputs, every law), the strict error handling, FMU states, and a C host with no Python in
 the process: its trace, its timing, and valgrind on the FMU's error paths."""
@@ -19,10 +19,18 @@ from fmpy.fmi2 import FMU2Slave, defaultCallbacks, fmi2CallbackFunctions, fmi2Ca
 from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
-from fxsmc import interface, native, parameters, scenarios, simulate, validate
-from fxsmc.plant import manipulator, reference, sensor
+from fxsmc.fmi import model_description as descriptions
+from fxsmc.fmi import host as c_host
+from fxsmc.fmi import platforms
+from fxsmc import resources
+from fxsmc import models
+from fxsmc.fmi import native
+from fxsmc import parameters, scenarios
+from fxsmc.engines import inprocess as simulate
+from fxsmc.results import validate
+from fxsmc.paper.plant import manipulator, reference, sensor
 from fxsmc.engines.fmpy_master import FmuError, Unit
-from fxsmc.sampled import SampledController
+from fxsmc.paper.sampled import SampledController
 
 HERE = Path(__file__).parent
 INPUTS = ["q", "qd", "q_ref", "qd_ref", "qdd_ref", "f", "u_applied"]
@@ -68,7 +76,7 @@ def fmi2_callbacks(log):
 
 def fmu_parameters(values, fmu="FixedTimeSMC"):
     """The controller's parameters (its table rows) of resolved parameter values."""
-    return {p.name: values[p.name] for p in interface.CONTROLLER_ROWS}
+    return {p.name: values[p.name] for p in models.CONTROLLER.rows}
 
 
 def open_unit(native_fmus, version, name="c"):
@@ -89,7 +97,7 @@ def controller(native_fmus, version=2, values=None, name="c", init=True):
 
 
 def closed_loop(unit, values):
-    """fxsmc.simulate.run with the FMU as the controller: the same plant, sensor, reference
+    """fxsmc.engines.inprocess.run with the FMU as the controller: the same plant, sensor, reference
     and time sampling; u_applied set at every step (as the fmpy master does)."""
     plant, ref, meter = manipulator(values), reference(values), sensor(values)
     h, n = values["step"], simulate.steps(values)
@@ -142,11 +150,11 @@ def test_fmus_hold_binaries_sources_and_the_generated_header(native_fmus):
     assert f'#define FX_INSTANTIATION_TOKEN "{md3.guid}"' in header
     enum = dict(re.findall(r"VR_(\w+) = (\d+)", header))
     assert enum == {v.name: str(v.valueReference) for v in md3.modelVariables}
-    assert [v.valueReference for v in md2.modelVariables] == list(range(len(native.variables())))
+    assert [v.valueReference for v in md2.modelVariables] == list(range(len(descriptions.variables())))
 
 
 def test_build_is_reproducible(native_fmus, tmp_path):
-    again = native.build_native(tmp_path, log=lambda s: None, models=(native.CONTROLLER,))
+    again = native.build_native(tmp_path, log=lambda s: None, models=(models.CONTROLLER,))
     for name in (FMI2, FMI3):
         assert again[name].read_bytes() == native_fmus[name].read_bytes(), name
 
@@ -158,7 +166,7 @@ def test_exactly_the_fmi_api_is_exported(native_fmus):
         pytest.skip("nm not installed")
     for name, prefix in ((FMI2, "fmi2"), (FMI3, "fmi3")):
         declared = set(re.findall(rf"FMI{prefix[-1]}_Export\s+{prefix}\w+TYPE\s+({prefix}\w+);",
-                                  (native._fmi_headers() / f"{prefix}Functions.h").read_text()))
+                                  (native.fmi_headers() / f"{prefix}Functions.h").read_text()))
         so = binary(native_fmus, name)
         out = subprocess.run(["nm", "-D", "--defined-only", str(so)], check=True,
                              capture_output=True, text=True).stdout
@@ -169,7 +177,7 @@ def test_exactly_the_fmi_api_is_exported(native_fmus):
 def pythonfmu_variables():
     """The pythonfmu face's variables, from its own to_xml (no build needed)."""
     from pythonfmu.builder import get_model_description
-    face = native.ROOT / "fmu_src" / "FixedTimeSMC.py"
+    face = resources.source(models.CONTROLLER.face)
     _, root = get_model_description(face, "FixedTimeSMC", "FixedTimeSMC")
     return root, {sv.get("name"): sv for sv in root.iter("ScalarVariable")}
 
@@ -194,7 +202,7 @@ def test_interface_equals_the_pythonfmu_face(native_fmus):
         else:
             assert mt.get("start") == pt.get("start"), name
     assert {p.name for p in parameters.TABLE if ours.get(p.name) is not None
-            and ours[p.name].get("variability") == "tunable"} == native.CONTROLLER.tunable
+            and ours[p.name].get("variability") == "tunable"} == models.CONTROLLER.tunable
     def units(root):
         return [(u.get("name"), u.find("BaseUnit").attrib) for u in root.iter("Unit")]
     assert units(root2) == units(py_root)
@@ -225,7 +233,7 @@ def test_interface_equals_the_pythonfmu_face(native_fmus):
 @pytest.mark.parametrize("name", list(scenarios.SCENARIOS))
 def test_closed_loop_equals_the_library(native_fmus, name, version):
     """Every scenario with the native FMU as the controller against the in-process plant:
-    equal to fxsmc.simulate.run. The FMU makes the library's floating-point operations in
+    equal to fxsmc.engines.inprocess.run. The FMU makes the library's floating-point operations in
     the library's order and calls the same libm (CPython's math.sin and ** call sin and pow),
     so the traces agree bit for bit; the requirement is 1e-12."""
     v = scenarios.values(name)
@@ -409,7 +417,7 @@ def failure(unit, *call):
 
 
 def python_message(bad):
-    """What the pythonfmu face says of these values: fxsmc.fmi.Face.table_values."""
+    """What the pythonfmu face says of these values: fxsmc.fmi.face.Face.table_values."""
     problems = []
     for p in parameters.TABLE:
         if p.name in bad:
@@ -609,13 +617,13 @@ def test_overflowing_law_constants_are_an_invalid_parameter(native_fmus):
 # -- a C host with no Python --------------------------------------------------------------
 @pytest.fixture(scope="session")
 def host(native_fmus, tmp_path_factory):
-    """tests/host/host.c compiled against the FMI headers and the FMU's generated header."""
+    """fmu_src/host/host.c compiled against the FMI headers and the FMU's generated header."""
     if shutil.which("gcc") is None:
         pytest.skip("gcc not installed")
-    return native.build_host(tmp_path_factory.mktemp("host") / "host")
+    return c_host.build_host(tmp_path_factory.mktemp("host") / "host")
 
 
-def binary(native_fmus, name, platform=native.platforms.NATIVE):
+def binary(native_fmus, name, platform=platforms.NATIVE):
     """The FMU's binary for `platform` (this machine's by default), unpacked."""
     version = 3 if name.endswith("-fmi3") else 2
     return Path(unzipped(native_fmus[name])) / platform.binary(version, name.split("-")[0])
@@ -700,7 +708,7 @@ def test_sources_build_with_fmpy_and_run(native_fmus, tmp_path):
     for name, version in ((FMI2, 2), (FMI3, 3)):
         d = tmp_path / name
         shutil.copytree(unzipped(native_fmus[name]), d)
-        so = d / "binaries" / native.PLATFORM[version] / "FixedTimeSMC.so"
+        so = d / "binaries" / platforms.NATIVE.folder(version) / "FixedTimeSMC.so"
         so.unlink()
         (tmp_path / f"build-{version}").mkdir()
         build_platform_binary(d, build_dir=tmp_path / f"build-{version}")

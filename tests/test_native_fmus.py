@@ -1,6 +1,6 @@
-"""The native Manipulator and Reference FMUs (FMI 2.0 and 3.0, plant/native/ run by the
-shared glue fmu_src/native/): their interface is the pythonfmu faces' (plant/Manipulator.py,
-plant/Reference.py), and their outputs equal the pythonfmu FMUs' and fxsmc.plant's bit for
+"""The native Manipulator and Reference FMUs (FMI 2.0 and 3.0, plant/Manipulator/ and plant/Reference/ run by the
+shared glue fmu_src/glue/): their interface is the pythonfmu faces' (plant/Manipulator/Manipulator.py,
+plant/Reference/Reference.py), and their outputs equal the pythonfmu FMUs' and fxsmc.paper.plant's bit for
 bit, driven alike through fmpy: every scenario, noise, mismatch, actuator limit, every
 disturbance kind, max_step < step, variable steps, d_ext. Errors name the parameter, the
 input or the diverged quantity, with FMI's error status."""
@@ -12,13 +12,16 @@ import numpy as np
 import pytest
 from fmpy.validation import validate_fmu
 
-from fxsmc import interface, native, parameters, plant, scenarios
+from fxsmc import models
+from fxsmc.fmi import native
+from fxsmc import parameters, scenarios
+from fxsmc.paper import plant
 from fxsmc.engines.fmpy_master import FmuError, Unit
 
 PLANT_FMUS = {"python": "Manipulator", "native": "Manipulator-native", "fmi3": "Manipulator-fmi3"}
 REFERENCE_FMUS = {"python": "Reference", "native": "Reference-native", "fmi3": "Reference-fmi3"}
-PLANT_OUT = [name for name, *_ in interface.PLANT_OUTPUTS]
-REFERENCE_OUT = [name for name, *_ in interface.REFERENCE_OUTPUTS]
+PLANT_OUT = [s.name for s in models.MANIPULATOR.outputs]
+REFERENCE_OUT = [s.name for s in models.REFERENCE.outputs]
 
 
 def own(values, rows):
@@ -51,7 +54,7 @@ def drive(path, values, times, inputs=None, outputs=PLANT_OUT):
 
 
 def library_plant(values, times, inputs):
-    """What plant/Manipulator.py computes, through fxsmc.plant directly."""
+    """What plant/Manipulator/Manipulator.py computes, through fxsmc.paper.plant directly."""
     model, meter = plant.manipulator(values), plant.sensor(values)
     x, xd, u_applied, d_ext = values["q0"], values["qd0"], 0.0, 0.0
     rows = []
@@ -102,7 +105,7 @@ def reference_fmus(fmus):
 
 
 def check_plant(plant_fmus, values, times, inputs=torque):
-    values = own(values, interface.PLANT_ROWS)
+    values = own(values, models.MANIPULATOR.rows)
     expected = library_plant(values, times, inputs)
     for kind, path in plant_fmus.items():
         got = drive(path, values, times, inputs)
@@ -139,7 +142,7 @@ def test_plant_equals_the_python_plant(plant_fmus, case):
         assert np.max(np.abs(rows[:, 3])) == 1.5
     if case.startswith("noise"):
         assert np.any(rows[1:, 0] != library_plant(own(scenarios.values(
-            "example1-case1", stop=8.0), interface.PLANT_ROWS), uniform(8.0, 1e-3),
+            "example1-case1", stop=8.0), models.MANIPULATOR.rows), uniform(8.0, 1e-3),
             torque)[1:, 0])
 
 
@@ -155,7 +158,7 @@ def test_plant_equals_the_python_plant_with_variable_steps(plant_fmus, case):
                                   dict(ref_amplitude=0.4, ref_frequency=2.5, ref_phase=0.3,
                                        ref_offset=-0.2)])
 def test_reference_equals_the_python_reference(reference_fmus, case):
-    v = own(scenarios.values("example1-case1", **case), interface.REFERENCE_ROWS)
+    v = own(scenarios.values("example1-case1", **case), models.REFERENCE.rows)
     for times in (uniform(10.0, 1e-3), variable_steps(3.0)):
         model = plant.reference(v)
         expected = np.array([list(model(t)) for t in times])
@@ -211,7 +214,7 @@ def test_interface_equals_the_pythonfmu_face(fmus, which):
 
 @pytest.mark.parametrize("name", list(PLANT_FMUS.values())[1:] + list(REFERENCE_FMUS.values())[1:])
 def test_fmpy_validate_and_every_platform(fmus, name):
-    from fxsmc import platforms
+    from fxsmc.fmi import platforms
     assert validate_fmu(str(fmus[name])) == []
     version = 3 if name.endswith("fmi3") else 2
     with zipfile.ZipFile(fmus[name]) as z:

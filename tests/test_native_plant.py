@@ -1,5 +1,5 @@
-"""The C plant, reference and closed loop (plant/native/, fmu_src/engine/, fxsmc.native_engine)
-back to back with the Python ones (fxsmc.plant, fxsmc.simulate): bit-for-bit equality over
+"""The C plant, reference and closed loop (plant/Manipulator/ and plant/Reference/, fmu_src/engine/, fxsmc.engines.native)
+back to back with the Python ones (fxsmc.paper.plant, fxsmc.engines.inprocess): bit-for-bit equality over
 every disturbance kind, scale, mismatch, actuator limit, max_step below the step, variable
 steps and seeded noise, the MT19937 port against CPython's random, and the native engine
 against the in-process loop on every scenario, with its errors."""
@@ -10,16 +10,17 @@ import random
 import numpy as np
 import pytest
 
-from fxsmc import engines, native_engine as ne, parameters, scenarios, simulate
-from fxsmc.plant import Disturbance, Manipulator, Reference, Sensor
-from fxsmc.simulate import Diverged, SimulationError
+from fxsmc import engines, parameters, scenarios
+from fxsmc.engines import native as ne, inprocess as simulate
+from fxsmc.paper.plant import Disturbance, Manipulator, Reference, Sensor
+from fxsmc.engines.inprocess import Diverged, SimulationError
 
 D = ctypes.c_double
 
 
 @pytest.fixture(scope="module")
 def lib(tmp_path_factory):
-    from fxsmc import cbuild
+    from fxsmc.fmi import engine_library as cbuild
     out = tmp_path_factory.mktemp("engine")
     cbuild.build(out, log=lambda s: None)
     return ne.library(out), out
@@ -216,7 +217,7 @@ def test_divergence_same_message(lib):
 
 
 def test_batch_size_amortises_and_balances():
-    from fxsmc.campaign import batch_size
+    from fxsmc.campaigns.campaign import batch_size
     assert batch_size("native", 10000, 2) == 50
     assert batch_size("native", 40, 2) == 5            # four tasks per worker
     assert batch_size("inprocess", 10000, 2) == 4
@@ -227,7 +228,7 @@ def test_batch_size_amortises_and_balances():
 def test_campaign_native_batched_equals_inprocess(tmp_path, capsys):
     """Same rows (metrics to the last digit, failures with their reason) whichever engine,
     batched; the summary and the progress name the engine."""
-    from fxsmc import campaign
+    from fxsmc.campaigns import campaign
     from fxsmc.cli import main
     varies = [campaign.parse_vary("q0=-1,0.5,1e4"), campaign.parse_vary("controller=proposed,li")]
     rows = {}

@@ -3,9 +3,11 @@ import math
 
 import pytest
 
-from fxsmc import bounds, scenarios, simulate
-from fxsmc.observer import Observer
-from fxsmc.plant import Disturbance, Manipulator
+from fxsmc.paper import bounds
+from fxsmc import scenarios
+from fxsmc.engines import inprocess as simulate
+from fxsmc.paper.observer import Observer
+from fxsmc.paper.plant import Disturbance, Manipulator
 
 ALPHA, BETA, SIGMA, K3 = 10.0, 10.0, 0.5, 4.0
 

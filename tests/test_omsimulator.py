@@ -12,7 +12,10 @@ import numpy as np
 import pytest
 
 from conftest import require_tool
-from fxsmc import engines, scenarios, simulate, ssp, traces, validate
+from fxsmc import engines, scenarios
+from fxsmc.engines import inprocess as simulate
+from fxsmc.fmi import ssp
+from fxsmc.results import traces, validate
 from fxsmc.cli import main
 from fxsmc.engines import omsimulator
 

@@ -1,5 +1,5 @@
 """The native controller FMUs on every platform they ship: the binaries in each FMU, the
-Windows DLLs' imports, and Example 1 case 1 run by the C host (tests/host/host.c) with no
+Windows DLLs' imports, and Example 1 case 1 run by the C host (fmu_src/host/host.c) with no
 Python, cross-built for each platform and run natively, under wine or under qemu-aarch64;
 each trace compared with the Linux x86-64 one, and the host's `check` (error paths, FMU
 states) on each platform, FMI 2.0 and 3.0.
@@ -17,9 +17,13 @@ from fmpy import extract
 from fmpy.validation import validate_fmu
 
 from conftest import require_tool
-from fxsmc import cli, native, platforms, simulate
+from fxsmc import models
+from fxsmc.fmi import host as c_host
+from fxsmc import cli
+from fxsmc.fmi import native, platforms
+from fxsmc.engines import inprocess as simulate
 
-FMI2, FMI3 = native.FMU_NAME[2], native.FMU_NAME[3]
+FMI2, FMI3 = models.CONTROLLER.fmu_file("native")[:-4], models.CONTROLLER.fmu_file("fmi3")[:-4]
 FOREIGN = [p for p in platforms.PLATFORMS if p is not platforms.NATIVE]
 NO_PYTHON_ENV = {"PATH": "/usr/bin:/bin", "LC_ALL": "C"}
 # Windows binaries carry mingw-w64's own libm (sin, cos, pow linked statically, not the
@@ -45,15 +49,15 @@ def unzipped(path):
     return Path(extract(str(path)))
 
 
-def library(fmus, platform, version, model=native.CONTROLLER):
-    return (unzipped(fmus[model.fmu_names[version]])
+def library(fmus, platform, version, model=models.CONTROLLER):
+    return (unzipped(fmus[model.fmu_file("native" if version == 2 else "fmi3")[:-4]])
             / platform.binary(version, model.name))
 
 
 def loop_libraries(fmus, platform, version):
     """The plant's and the reference's binaries of that platform and version (the host's
     loop runs them: one C plant)."""
-    return [library(fmus, platform, version, m) for m in (native.MANIPULATOR, native.REFERENCE)]
+    return [library(fmus, platform, version, m) for m in (models.MANIPULATOR, models.REFERENCE)]
 
 
 def compiler(platform):
@@ -92,7 +96,7 @@ def hosts(tmp_path_factory):
     def get(platform):
         compiler(platform)
         if platform.name not in built:
-            built[platform.name] = native.build_host(out / f"host-{platform.name}", platform)
+            built[platform.name] = c_host.build_host(out / f"host-{platform.name}", platform)
         return built[platform.name]
     return get
 
@@ -120,8 +124,9 @@ def linux_trace(fmus, hosts, tmp_path_factory):
 def test_every_platform_binary_is_in_its_fmu(fmus):
     for p in platforms.PLATFORMS:
         compiler(p)
-    for model in native.MODELS:
-        for version, name in model.fmu_names.items():
+    for model in models.MODELS:
+        for kind in ("native", "fmi3"):
+            version, name = models.FMI_VERSION[kind], model.fmu_file(kind)[:-len(".fmu")]
             with zipfile.ZipFile(fmus[name]) as z:
                 binaries = {n for n in z.namelist() if n.startswith("binaries/")}
                 assert "sources/model.c" in z.namelist()
@@ -148,7 +153,7 @@ def test_windows_dlls_import_only_system_dlls(fmus, hosts):
             prefix = "fmi2" if path.parent.name == p.fmi2 else "fmi3"
             declared = set(re.findall(
                 rf"FMI{prefix[-1]}_Export\s+{prefix}\w+TYPE\s+({prefix}\w+);",
-                (native._fmi_headers() / f"{prefix}Functions.h").read_text()))
+                (native.fmi_headers() / f"{prefix}Functions.h").read_text()))
             exported = set(re.findall(r"^\s+\[\s*\d+\] (\w+)$", dump, re.M))
             assert exported == declared and len(declared) > 40, exported ^ declared
 
@@ -158,7 +163,7 @@ def test_build_platforms_option_and_skipped_platforms(tmp_path, monkeypatch, cap
     (never left out silently); bad names are a usage error (exit 2)."""
     one = native.build_native(tmp_path, log=lambda s: None,
                               targets=platforms.available(["linux64"]),
-                              models=(native.CONTROLLER,))
+                              models=(models.CONTROLLER,))
     with zipfile.ZipFile(one[FMI3]) as z:
         assert [n for n in z.namelist() if n.startswith("binaries/")] == [
             "binaries/x86_64-linux/FixedTimeSMC.so"]

@@ -6,10 +6,12 @@ import math
 
 import pytest
 
-from fxsmc import campaign, parameters, scenarios, simulate, studies
-from fxsmc.observer import LEVANT_LAMBDA0, Observer
+from fxsmc.campaigns import campaign, studies
+from fxsmc import parameters, scenarios
+from fxsmc.engines import inprocess as simulate
+from fxsmc.paper.observer import LEVANT_LAMBDA0, Observer
 from fxsmc.parameters import ParameterError
-from fxsmc.sampled import check_parameters
+from fxsmc.paper.sampled import check_parameters
 from test_native import (FmuError, controller, drive, fmu_parameters, library,  # noqa: F401
                          native_fmus, random_inputs)
 

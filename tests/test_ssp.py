@@ -8,7 +8,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fxsmc import engines, scenarios, simulate, ssp, traces, validate
+from fxsmc import models
+from fxsmc import engines, scenarios
+from fxsmc.engines import inprocess as simulate
+from fxsmc.fmi import ssp
+from fxsmc.results import traces, validate
 from fxsmc.cli import main
 
 ROOT = Path(__file__).parents[1]
@@ -40,10 +44,8 @@ def test_schema_check_can_fail(tmp_path):
 def test_package_contents_and_loop(fmus):
     with zipfile.ZipFile(fmus["ClosedLoop"]) as z:
         names = set(z.namelist())
-    assert {"SystemStructure.ssd", "resources/FixedTimeSMC.fmu",
-            "resources/FixedTimeSMC-native.fmu", "resources/FixedTimeSMC-fmi3.fmu",
-            "resources/Manipulator.fmu", "resources/Reference.fmu",
-            "resources/Manipulator-native.fmu", "resources/Reference-native.fmu"} | {
+    assert {"SystemStructure.ssd"} | {  # every kind of FMU of every component
+        f"resources/{m.fmu_file(kind)}" for m in ssp.COMPONENTS.values() for kind in models.KINDS} | {
         ssp.ssv_name(s, c) for s in scenarios.SCENARIOS for c in ssp.COMPONENTS} == names
     system = ssp.load(fmus["ClosedLoop"])
     assert set(system.components) == {"reference", "controller", "plant"}
@@ -170,7 +172,7 @@ def test_libcosim_runs_the_pythonfmu_controller_too(fmus):
 
 
 def test_libcosim_without_u_applied_diverges(fmus):
-    from fxsmc.simulate import SimulationError
+    from fxsmc.engines.inprocess import SimulationError
     with pytest.raises(SimulationError):
         engines.run(scenarios.values("example1-case1", stop=2.0), "libcosim", order="jacobi",
                     wire_u_applied=False, ssp=fmus["ClosedLoop"])
@@ -197,7 +199,7 @@ def test_libcosim_reads_every_parameter_of_the_ssp_as_shipped(fmus):
     for s in execution.slave_infos():
         seen = {v.name.decode(): CosimVariableType(v.type)
                 for v in execution.slave_variables(s.index)}
-        rows = ssp.COMPONENTS[s.name.decode()][1]
+        rows = ssp.COMPONENTS[s.name.decode()].rows
         assert {p.name: seen.get(p.name) for p in rows} == {p.name: kinds[p.kind] for p in rows}
 
 

@@ -6,7 +6,8 @@ import shutil
 
 import pytest
 
-from fxsmc import bounds, campaign, tune
+from fxsmc.paper import bounds
+from fxsmc.campaigns import campaign, tune
 from fxsmc.cli import main
 
 SHORT = {"stop": 0.5}            # short loops: the search logic is what is tested
@@ -146,7 +147,7 @@ def test_cli_best_ssv_runs_through_the_ssp(tmp_path, fmus, capsys):
 
 
 def test_front_keeps_the_points_nothing_beats():
-    from fxsmc.pareto import front
+    from fxsmc.campaigns.pareto import front
     pts = [{"peak_u": u, "IAE": e} for u, e in
            ((10, 1.0), (20, 0.5), (15, 0.8), (30, 0.6), (40, 0.2), (20, 0.4), (5, 2.0))]
     assert [(p["peak_u"], p["IAE"]) for p in front(pts)] == [
@@ -159,15 +160,17 @@ def test_front_keeps_the_points_nothing_beats():
     (20.0, None, "beyond the run"),       # the bound is after the 10 s run: no comparison
 ])
 def test_measured_time_against_its_bound(bound, measured, verdict):
-    from fxsmc.pareto import verdict as judge
+    from fxsmc.campaigns.pareto import verdict as judge
     assert judge(bound, measured, 10.0) == verdict
 
 
 def test_measured_times_of_a_guaranteed_setting():
     """A setting of the guaranteed front: every theorem's time holds, and the measurement
     follows the trace (the first sample from which |S| <= sigma stays)."""
-    from fxsmc import metrics, scenarios, simulate
-    from fxsmc.pareto import measured_times
+    from fxsmc.results import metrics
+    from fxsmc import scenarios
+    from fxsmc.engines import inprocess as simulate
+    from fxsmc.campaigns.pareto import measured_times
     g = dict(lambda1=98.15, lambda2=52.8, sigma=0.03539, k3=0.1528, gamma=640.9)
     values = scenarios.values("example1-case1", **g)
     assert tune.guarantee(values)[0]

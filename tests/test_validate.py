@@ -4,7 +4,9 @@ import math
 import numpy as np
 import pytest
 
-from fxsmc import scenarios, simulate, traces, validate
+from fxsmc import scenarios
+from fxsmc.engines import inprocess as simulate
+from fxsmc.results import traces, validate
 from fxsmc.cli import main
 
 

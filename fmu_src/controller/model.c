@@ -15,12 +15,12 @@ const FxVariable fx_variables[FX_N_VARIABLES] = FX_VARIABLE_TABLE;
    sin(2.0) at compile time or turning pow(x, 2.0) into x*x, whatever the compiler flags:
    both can differ from libm in the last bit, and bit-equality with the Python library needs
    the same calls. Where pow overflows or has a pole (0 to a negative power) it returns +inf,
-   as fxsmc.functions.power does; the step checks S, u and d_hat and names the one that is
+   as fxsmc.paper.functions.power does; the step checks S, u and d_hat and names the one that is
    not finite. */
 static double (*volatile const libm_sin)(double) = sin;
 static double (*volatile const libm_pow)(double, double) = pow;
 
-/* -- fxsmc.functions: Xi (3.1), Phi (3.15), sig ----------------------------------------------- */
+/* -- fxsmc.paper.functions: Xi (3.1), Phi (3.15), sig ----------------------------------------------- */
 /* Denominator shared by k1 and k2 in (3.2). */
 static double gains_D(void)
 {
@@ -146,7 +146,7 @@ static double sig(double y, double p)
     return y != 0.0 ? copysign(libm_pow(fabs(y), p), y) : 0.0;
 }
 
-/* -- fxsmc.controllers ------------------------------------------------------------------------ */
+/* -- fxsmc.paper.controllers ------------------------------------------------------------------------ */
 /* SmoothedPower: sig(e)^p with, below |e| = xi, its C1 quadratic ka e + kb sig(e)^2. */
 static void make_smoothed_power(FxSmoothedPower *sp, double p, double xi)
 {
@@ -243,7 +243,7 @@ static int controller_index(double value)
 }
 
 /* SmoothedPower's ka, kb: for a tiny xi (or a huge p) they are not finite doubles, and the
-   law cannot be made (fxsmc.controllers.make_law says the same). */
+   law cannot be made (fxsmc.paper.controllers.make_law says the same). */
 static int smoothed_power_failed(const FxSmoothedPower *sp, const char *p_name,
                                  const char *xi_name, char *msg, size_t size)
 {
@@ -320,7 +320,7 @@ static double saturate(double u, double u_max)
     return u;
 }
 
-/* -- fxsmc.observer.Observer ------------------------------------------------------------------ */
+/* -- fxsmc.paper.observer.Observer ------------------------------------------------------------------ */
 #define LEVANT_LAMBDA1 1.5          /* Levant's gains of the first-order differentiator */
 #define LEVANT_LAMBDA0 1.1
 
@@ -419,13 +419,6 @@ static int retune(FxModel *m, char *msg, size_t size)
 }
 
 /* -- the FMU's model -------------------------------------------------------------------------- */
-void fx_model_reset(FxModel *m)
-{
-    unsigned vr;
-    memset(m, 0, sizeof *m);            /* also the padding, so that FMU states compare */
-    for (vr = 0; vr < FX_N_VARIABLES; vr++)
-        m->v[vr] = fx_variables[vr].start;
-}
 
 /* FixedTimeSMC.exit_initialization_mode: table_values, then SampledController(values). */
 int fx_model_initialize(FxModel *m, double t, char *msg, size_t size)

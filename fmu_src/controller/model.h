@@ -1,12 +1,12 @@
 /* model.h: the controller FixedTimeSMC in C99, its law and nothing about FMI: the model the
-   shared FMI glue (fmu_src/native/) runs in the FixedTimeSMC-native and -fmi3 FMUs, and
+   shared FMI glue (fmu_src/glue/) runs in the FixedTimeSMC-native and -fmi3 FMUs, and
    the native engine (fmu_src/engine/) runs in its closed loop.
 
-   A line-by-line port of the Python library: fxsmc.functions (Xi (3.1), Phi (3.15) and
-   their gains (3.2), (3.16)), fxsmc.controllers (the five laws, saturation),
-   fxsmc.observer (the observer (3.19)-(3.22), sampled) and fxsmc.sampled (the controller
+   A line-by-line port of the Python library: fxsmc.paper.functions (Xi (3.1), Phi (3.15) and
+   their gains (3.2), (3.16)), fxsmc.paper.controllers (the five laws, saturation),
+   fxsmc.paper.observer (the observer (3.19)-(3.22), sampled) and fxsmc.paper.sampled (the controller
    as an FMU runs it), plus the parameter checks of fxsmc.parameters and of the FMU face
-   fmu_src/FixedTimeSMC.py. Same formulas in the same order of floating-point operations,
+   fmu_src/controller/FixedTimeSMC.py. Same formulas in the same order of floating-point operations,
    so that the outputs equal the library's bit for bit.
 
    No allocation, no global mutable state: everything lives in one FxModel, a plain struct
@@ -20,7 +20,7 @@
 /* Indexed by value reference. */
 extern const FxVariable fx_variables[FX_N_VARIABLES];
 
-/* The order of fxsmc.parameters.CONTROLLERS (fxsmc.native checks it): the enumeration value
+/* The order of fxsmc.parameters.CONTROLLERS (fxsmc.fmi.native checks it): the enumeration value
    of 'controller' minus 1. */
 typedef enum {
     FX_LAW_PROPOSED,
@@ -81,16 +81,17 @@ typedef struct {
     int retune_pending;             /* a tunable parameter was set while stepping */
 } FxModel;
 
-/* The model API the FMI glue calls (fmu_src/native/fmu.h), the same for every model. */
+/* The glue's contract (fmu_src/glue/model_api.h), with the controller's own setter:
+   exitInitializationMode checks every parameter and makes the law and the observer
+   ("invalid parameter: ..."); doStep retunes if a tunable changed, checks the inputs and
+   steps the sampled controller on its inputs sampled at t.
 
-/* Start values; no controller yet (state Instantiated). */
-void fx_model_reset(FxModel *m);
-
-/* Setting a variable (a Boolean as 0/1, a choice as its item value); the caller (the FMI
+   Setting a variable (a Boolean as 0/1, a choice as its item value); the caller (the FMI
    glue) has checked that the host may. These are the face's setters: u_applied counts as
    connected once the host sets it while stepping (masters set connected inputs then, and
    leave unconnected ones alone); a tunable parameter set while stepping makes the next
    step retune the law. Inline: the host calls it for every input at every step. */
+#define FX_MODEL_HAS_SET
 static inline void fx_model_set(FxModel *m, unsigned vr, double value)
 {
     m->v[vr] = value;
@@ -102,16 +103,6 @@ static inline void fx_model_set(FxModel *m, unsigned vr, double value)
     }
 }
 
-/* exitInitializationMode at time t: check every parameter, make the law and the observer.
-   0, or -1 with a message naming each bad parameter ("invalid parameter: ..."). */
-int fx_model_initialize(FxModel *m, double t, char *msg, size_t size);
-
-/* doStep from communication point t over h: retune if a tunable changed, check the inputs,
-   step the sampled controller (its inputs sampled at t) and set the outputs. 0, or -1 with
-   a message. */
-int fx_model_step(FxModel *m, double t, double h, char *msg, size_t size);
-
-/* Whether a (deserialized) FxModel is one this code can run without undefined behaviour. */
-int fx_model_valid(const FxModel *m);
+#include "model_api.h"
 
 #endif

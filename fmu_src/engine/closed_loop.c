@@ -1,4 +1,4 @@
-/* closed_loop.c: see closed_loop.h. The loop is fxsmc.simulate.run, statement by statement:
+/* closed_loop.c: see closed_loop.h. The loop is fxsmc.engines.inprocess.run, statement by statement:
    at t_k = k h the controller sees the plant's measured samples, the reference at the time
    they were taken and the u the plant applied over the last period; then the plant
    integrates [t_k, t_k + h] with the controller's u (after the actuator limit) held. */

@@ -1,6 +1,6 @@
-/* closed_loop.h: the whole sampled-data closed loop of fxsmc.simulate.run in C, one call
-   per run: the controller of fmu_src/native/model.c (the native FMUs' model code, through
-   its fx_model_* API), the plant and reference of plant/native/, the measurement noise.
+/* closed_loop.h: the whole sampled-data closed loop of fxsmc.engines.inprocess.run in C, one call
+   per run: the controller of fmu_src/glue/model.c (the native FMUs' model code, through
+   its fx_model_* API), the plant and reference of plant/Manipulator/ and plant/Reference/, the measurement noise.
    The engine `--engine native` (fxsmc.engines.native) calls it through ctypes. */
 #ifndef FXSMC_CLOSED_LOOP_H
 #define FXSMC_CLOSED_LOOP_H
@@ -17,10 +17,10 @@ typedef struct {
     double noise_q, noise_qd, noise_seed;
     double q0, qd0;
     double step;                /* h */
-    long n_steps;               /* fxsmc.simulate.steps */
+    long n_steps;               /* fxsmc.engines.inprocess.steps */
 } FxClosedLoop;
 
-/* The columns of a trace row: fxsmc.simulate.COLUMNS + INPUT_COLUMNS (Python checks). */
+/* The columns of a trace row: fxsmc.engines.inprocess.COLUMNS + INPUT_COLUMNS (Python checks). */
 #define FX_CLOSED_LOOP_COLUMNS \
     "time,q,qd,q_ref,e1,e2,S,u,d,d_hat,qd_ref,qdd_ref,f,u_applied"
 #define FX_CLOSED_LOOP_N_COLUMNS 14
@@ -33,7 +33,7 @@ enum {
     FX_LOOP_SETUP = 4           /* a plant or reference choice out of range */
 };
 
-/* Run fxsmc.simulate.run: controller_values holds the controller's parameters by value
+/* Run fxsmc.engines.inprocess.run: controller_values holds the controller's parameters by value
    reference of fxsmc_variables.h (Reals, Booleans as 0/1, choices as their 1-based
    position); rows receives (n_steps + 1) rows of FX_CLOSED_LOOP_N_COLUMNS. Returns
    FX_LOOP_OK, or an error code with a message naming the quantity in msg. */

@@ -4,11 +4,12 @@ import json
 import os
 import sys
 
-from . import bounds, engines, parameters, scenarios
-from .parameters import ParameterError
-from .sampled import check_parameters
-from .simulate import SimulationError
-from .ssp import SspError
+from fxsmc.paper import bounds
+from fxsmc import engines, parameters, scenarios
+from fxsmc.parameters import ParameterError
+from fxsmc.paper.sampled import check_parameters
+from fxsmc.engines.inprocess import SimulationError
+from fxsmc.fmi.ssp import SspError
 
 
 class UsageError(Exception):
@@ -40,7 +41,7 @@ def _values(args):
         if x is not None:
             changes[name] = parameters.lookup(name).parse(str(x))
     if getattr(args, "ssp", None):
-        from . import ssp
+        from fxsmc.fmi import ssp
         system = ssp.load(args.ssp)
         base = ssp.read_set(system, args.parameter_set)
         base.update(step=system.step, stop=system.stop)
@@ -62,7 +63,7 @@ def _progress(label):
 
 
 def cmd_simulate(args):
-    from . import results
+    from fxsmc.results import output as results
     if bool(args.scenario) == bool(args.ssp):
         raise UsageError("give either --scenario NAME or --ssp PATH")
     if args.parameter_set and not args.ssp:
@@ -136,13 +137,13 @@ def cmd_bounds(args):
 
 
 def cmd_reproduce(args):
-    from . import report
+    from fxsmc.campaigns import reproduce as report
     report.reproduce(args.out, log=lambda s: print(s, file=sys.stderr))
     print(f"wrote {args.out}/report.md")
 
 
 def cmd_build(args):
-    from . import fmubuild, platforms
+    from fxsmc.fmi import build as fmubuild, platforms
     from pathlib import Path
     out = Path(args.out) if args.out else fmubuild.DEFAULT_OUT
     def log(line):
@@ -162,7 +163,7 @@ def cmd_build(args):
 
 
 def cmd_validate(args):
-    from . import validate
+    from fxsmc.results import validate
     for opt in ("abs_tol", "rel_tol", "time_tol"):
         x = getattr(args, opt)
         if x is not None and not (x >= 0 and x < float("inf")):
@@ -212,11 +213,11 @@ def cmd_validate(args):
 
 
 def cmd_crosscheck(args):
-    from . import crosscheck
+    from fxsmc.fmi import crosscheck
     from pathlib import Path
     engines.built_ssp(log=lambda s: print(s, file=sys.stderr))
-    from .fmubuild import DEFAULT_OUT
-    from .ssp import CONTROLLER_FMUS
+    from fxsmc.fmi.build import DEFAULT_OUT
+    from fxsmc.fmi.ssp import CONTROLLER_FMUS
     fmu = Path(DEFAULT_OUT) / CONTROLLER_FMUS[args.controller_fmu]
     folder = crosscheck.export(args.out, fmu, log=lambda s: print(s, file=sys.stderr))
     print(folder)
@@ -230,7 +231,7 @@ def _campaign_opts(args):
 
 
 def cmd_sweep(args):
-    from . import campaign, studies
+    from fxsmc.campaigns import campaign, studies
     _campaign_opts(args)
     scenarios.overrides(args.scenario)
     if not args.vary:
@@ -259,12 +260,12 @@ def cmd_sweep(args):
 
 
 def cmd_study(args):
-    from . import studies
+    from fxsmc.campaigns import studies
     _campaign_opts(args)
     if args.samples is not None and args.samples < 1:
         raise UsageError(f"--samples {args.samples}: must be >= 1")
     if args.name == "pareto":
-        from . import pareto
+        from fxsmc.campaigns import pareto
         if args.engine is not None:
             raise UsageError("study pareto runs its tunes on the tune's engine (no --engine)")
         facts = pareto.run(args.out, args.workers, args.scheduler, args.resume,
@@ -280,7 +281,7 @@ def cmd_study(args):
 
 def cmd_tune(args):
     import time
-    from . import campaign, tune, tune_report
+    from fxsmc.campaigns import campaign, tune, tune_report
     _campaign_opts(args)
     engine = args.engine or campaign.default_engine()
     if bool(args.scenario) == bool(args.ssp):
@@ -292,7 +293,7 @@ def cmd_tune(args):
     fixed = _set_pairs(args.set)
     scenario, base = args.scenario, None
     if args.ssp:                         # the loop of the SSP's set, --set on top
-        from . import ssp
+        from fxsmc.fmi import ssp
         system = ssp.load(args.ssp)
         base = ssp.read_set(system, args.parameter_set)
         base.update(step=system.step, stop=system.stop)
@@ -315,7 +316,7 @@ def cmd_tune(args):
         values = problem.values(tune.varied_of(problem, found[1]))
         tune_report.write_best_ssv(args.out, values)
         if not args.no_fmu_check:
-            from . import engines
+            from fxsmc import engines
             path = args.ssp or engines.built_ssp(log=lambda s: print(s, file=sys.stderr))
             fmu = tune_report.fmu_check(values, path)
     tune_report.convergence_figure(os.path.join(args.out, "convergence.png"), problem, rows)
@@ -337,7 +338,7 @@ def cmd_tune(args):
 
 
 def cmd_bench(args):
-    from . import bench
+    from fxsmc.campaigns import bench
     scenarios.overrides(args.scenario)                  # a bad name fails before any work
     if args.repeat < 1:
         raise UsageError(f"--repeat {args.repeat}: must be >= 1")
@@ -345,7 +346,7 @@ def cmd_bench(args):
         bench.profile(args.scenario)
         return
     if args.campaign:
-        from . import campaign
+        from fxsmc.campaigns import campaign
         result = campaign.scale_benchmark(args.runs, args.scenario,
                                           log=lambda s: print(s, file=sys.stderr))
         for k, v in result.items():
@@ -361,7 +362,7 @@ def cmd_bench(args):
 
 
 def cmd_golden(args):
-    from . import golden
+    from fxsmc.results import golden
     golden.write(args.out, args.every, log=lambda s: print(s, file=sys.stderr))
     print(f"wrote {len(scenarios.SCENARIOS)} reference traces to {args.out}")
 
@@ -530,7 +531,7 @@ def build_parser():
     s.add_argument("--parameter-set", metavar="NAME", help="with --ssp: the set to start from")
     s.add_argument("--set", action="append", metavar="NAME=VALUE", help="fix a parameter "
                    "(a default gain that is --set is not searched)")
-    from .tune import DEFAULT_RANGES, OBJECTIVES
+    from fxsmc.campaigns.tune import DEFAULT_RANGES, OBJECTIVES
     s.add_argument("--objective", default="IAE", choices=tuple(OBJECTIVES),
                    help="what to minimise (default IAE; TV: the total variation of u)")
     s.add_argument("--max-peak-u", type=float, metavar="U", help="limit on peak |u| [N m]")

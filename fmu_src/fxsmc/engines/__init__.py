@@ -1,9 +1,9 @@
 """Engines that run a scenario's closed loop and return its trace (dict of arrays).
 
-inprocess: the library's own sampled-data loop (fxsmc.simulate), the reference.
+inprocess: the library's own sampled-data loop (fxsmc.engines.inprocess), the reference.
 fmpy:      the SSP's FMUs in our scripted fmpy master (Gauss-Seidel or Jacobi order).
 libcosim:  the SSP run by the Open Simulation Platform's libcosim (Jacobi order).
-native:    the in-process loop in C, one call per run (fxsmc.native_engine), bit for bit.
+native:    the in-process loop in C, one call per run (fxsmc.engines.native), bit for bit.
 omsimulator: the SSP run by OpenModelica's OMSimulator (its fixed-step master oms-ma).
 The FMU engines take the SSP (default: build/out/ClosedLoop.ssp, built if needed) and give
 each component the parameter values whose names it has.
@@ -18,27 +18,27 @@ def run(values, engine="inprocess", progress=None, order="gauss-seidel", wire_u_
     and plant_fmu = python | native (the plant and the reference).
     native: `library`, the engine library to use (default: build/out's, built if needed)."""
     if engine == "inprocess":
-        from ..simulate import run as run_inprocess
+        from fxsmc.engines.inprocess import run as run_inprocess
         return run_inprocess(values, progress=progress)
     if engine == "native":
-        from .native import run as run_native
+        from fxsmc.engines.native import run as run_native
         return run_native(values, progress=progress, library_path=library)
-    from .. import ssp as ssp_module
+    from fxsmc.fmi import ssp as ssp_module
     path = ssp if ssp is not None else built_ssp()
     if engine == "fmpy":
-        from . import fmpy_master
+        from fxsmc.engines import fmpy_master
         system = ssp_module.load(path)
         ssp_module.use_fmus(system, controller_fmu, plant_fmu)
         return fmpy_master.run(values, system, order, wire_u_applied, progress)
     if engine == "libcosim":
-        from . import libcosim
+        from fxsmc.engines import libcosim
         if order != "jacobi":
             raise ValueError("libcosim steps in Jacobi order only (use --order jacobi)")
         if controller_fmu == "fmi3":
             raise ValueError("libcosim runs FMI 2.0 FMUs only")
         return libcosim.run(values, path, wire_u_applied, progress, controller_fmu, plant_fmu)
     if engine == "omsimulator":
-        from . import omsimulator
+        from fxsmc.engines import omsimulator
         if order != "jacobi":
             raise ValueError("OMSimulator's master oms-ma exchanges values after every FMU "
                              "stepped, as Jacobi does (use --order jacobi)")
@@ -50,7 +50,7 @@ def run(values, engine="inprocess", progress=None, order="gauss-seidel", wire_u_
 def built_ssp(out=None, log=None):
     """build/out/ClosedLoop.ssp (or in `out`), built first if missing or older than its
     sources."""
-    from .. import fmubuild
+    from fxsmc.fmi import build as fmubuild
     out = fmubuild.DEFAULT_OUT if out is None else out
     if fmubuild.needs_build(out):
         fmubuild.build(out, log=log or (lambda s: None))

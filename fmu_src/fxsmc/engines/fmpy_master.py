@@ -1,7 +1,7 @@
 """A scripted fixed-step co-simulation master over fmpy's FMU2Slave, driven by an SSP.
 
 It reads the system (components, FMUs, connections, default experiment) from the SSD
-(fxsmc.ssp.load) and steps it in Gauss-Seidel order (the controller steps first on the
+(fxsmc.fmi.ssp.load) and steps it in Gauss-Seidel order (the controller steps first on the
 samples at t_k, then the plant gets this step's u, then the rest) or in Jacobi order (every
 FMU steps on the previous exchange's values, as libcosim and many tools do). Each component
 takes the parameter values whose names it has (the SSP rule), so a value goes from the
@@ -10,8 +10,8 @@ get of its outputs, through buffers allocated once.
 """
 import numpy as np
 
-from .. import parameters
-from ..simulate import COLUMNS, Diverged, SimulationError, steps
+from fxsmc import parameters
+from fxsmc.engines.inprocess import COLUMNS, Diverged, SimulationError, steps
 
 ORDERS = ("gauss-seidel", "jacobi")
 GAUSS_SEIDEL_FIRST = ("controller", "plant")       # then every other component
@@ -181,7 +181,7 @@ def component_parameters(values, unit):
 
 
 def run(values, system, order="gauss-seidel", wire_u_applied=True, progress=None):
-    """Run the SSP `system` (fxsmc.ssp.System) with parameter values `values` for
+    """Run the SSP `system` (fxsmc.fmi.ssp.System) with parameter values `values` for
     values['stop'] s at steps of values['step']; returns a trace dict like simulate.run."""
     if order not in ORDERS:
         raise ValueError(f"unknown order {order!r} (one of: {', '.join(ORDERS)})")

@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import ssp
-from ..simulate import COLUMNS, SimulationError, steps
-from .fmpy_master import SAMPLED_AFTER_STEP, TRACE
+from fxsmc.fmi import ssp
+from fxsmc.engines.inprocess import COLUMNS, SimulationError, steps
+from fxsmc.engines.fmpy_master import SAMPLED_AFTER_STEP, TRACE
 
 def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=None,
         plant_fmu=None):

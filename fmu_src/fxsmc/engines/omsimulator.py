@@ -32,11 +32,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import ssp
-from ..simulate import COLUMNS, SimulationError, steps
-from .fmpy_master import SAMPLED_AFTER_STEP, TRACE
+from fxsmc import resources
+from fxsmc.fmi import ssp
+from fxsmc.engines.inprocess import COLUMNS, SimulationError, steps
+from fxsmc.engines.fmpy_master import SAMPLED_AFTER_STEP, TRACE
 
-ROOT = Path(__file__).resolve().parents[3]
+ROOT = resources.SOURCE_ROOT         # the checkout (shared/ is beside it or above)
 # ../shared beside the checkout (CI), or beside a folder above it (a git worktree).
 SHARED = next((d / "shared" / "tools" / "omsimulator" for d in ROOT.parents
                if (d / "shared" / "tools" / "omsimulator").is_dir()),

@@ -1,0 +1,381 @@
+"""Campaigns: many closed-loop runs over varied parameters, on Dask.
+
+A campaign is a scenario, a list of `--vary NAME=SPEC` and fixed `--set` values. Grid specs
+(lists, lin/log ranges) multiply; distribution specs draw `samples` joint Monte Carlo
+samples (seeded) for every grid point. Each run is one row of DIR/runs.csv, written as its
+result arrives, so an interrupted campaign resumes where it stopped. A run that diverges,
+raises or returns an FMI error is a `failed` row with its reason; it never stops the rest.
+
+SPEC forms:
+    1,2,5 | proposed,li          a list (text values for text parameters)
+    lin:A:B:N                    N values evenly spaced from A to B
+    log:A:B:N                    N values evenly spaced in log10 from A to B (A, B > 0)
+    ...:pm                       lin/log: each value and its negative (± pairs)
+    normal:MU:SD | uniform:A:B   a distribution (Monte Carlo)
+"""
+import csv
+import hashlib
+import itertools
+import json
+import math
+import os
+import random
+import sys
+import time
+from dataclasses import dataclass
+
+from fxsmc.results import metrics
+from fxsmc import parameters, scenarios
+from fxsmc.paper.sampled import check_parameters
+
+METRIC_COLUMNS = ["IAE", "ISE", "peak_u", "u_total_variation", "d_error_rms"] + [
+    f"settling_{b:g}" for b in metrics.BANDS] + ["reach_time_S"]
+
+
+class SpecError(ValueError):
+    """A SPEC or NAME that cannot be used."""
+
+
+@dataclass(frozen=True)
+class Vary:
+    name: str
+    values: tuple = ()              # grid values
+    dist: tuple = ()                # ("normal", mu, sd) or ("uniform", a, b)
+
+    def draw(self, rng):
+        kind, a, b = self.dist
+        return rng.gauss(a, b) if kind == "normal" else rng.uniform(a, b)
+
+
+def _floats(parts, spec):
+    try:
+        return [float(p) for p in parts]
+    except ValueError:
+        raise SpecError(f"{spec!r}: not a number in it") from None
+
+
+def parse_vary(text):
+    """NAME=SPEC -> Vary; SpecError with a one-line reason."""
+    name, eq, spec = text.partition("=")
+    name, spec = name.strip(), spec.strip()
+    if not eq or not spec:
+        raise SpecError(f"--vary {text!r}: expected NAME=SPEC")
+    try:
+        row = parameters.lookup(name)
+    except parameters.ParameterError as exc:
+        raise SpecError(str(exc)) from None
+    head, _, rest = spec.partition(":")
+    if head in ("lin", "log"):
+        parts = rest.split(":")
+        pm = parts[-1] == "pm"
+        if pm:
+            parts = parts[:-1]
+        if len(parts) != 3:
+            raise SpecError(f"{name}={spec}: expected {head}:A:B:N[:pm]")
+        a, b, n = _floats(parts, spec)
+        if not (n >= 1 and n == int(n)):
+            raise SpecError(f"{name}={spec}: N must be a whole number >= 1")
+        n = int(n)
+        if head == "log":
+            if not (a > 0 and b > 0):
+                raise SpecError(f"{name}={spec}: log needs A, B > 0")
+            a, b = math.log10(a), math.log10(b)
+        grid = [a + (b - a) * i / (n - 1) if n > 1 else a for i in range(n)]
+        if head == "log":
+            grid = [10.0 ** x for x in grid]
+        if pm:
+            grid = [s * x for x in grid for s in (1.0, -1.0)]
+        values = grid
+    elif head in ("normal", "uniform"):
+        parts = rest.split(":")
+        if len(parts) != 2:
+            raise SpecError(f"{name}={spec}: expected {head}:A:B")
+        a, b = _floats(parts, spec)
+        if head == "normal" and not b >= 0:
+            raise SpecError(f"{name}={spec}: the standard deviation must be >= 0")
+        if head == "uniform" and not a <= b:
+            raise SpecError(f"{name}={spec}: uniform needs A <= B")
+        if row.kind != "real":
+            raise SpecError(f"{name}={spec}: a distribution needs a real parameter")
+        return Vary(name, dist=(head, a, b))
+    else:
+        values = [v.strip() for v in spec.split(",")]
+    try:
+        checked = tuple(row.parse(str(v)) for v in values)
+    except parameters.ParameterError as exc:
+        raise SpecError(f"--vary {name}: {exc}") from None
+    return Vary(name, values=checked)
+
+
+def runs(varies, samples=1, seed=0):
+    """The campaign's runs, in a fixed order: [{name: value}]."""
+    grid = [v for v in varies if v.values]
+    dists = [v for v in varies if v.dist]
+    rng = random.Random(seed)
+    out = []
+    for combo in itertools.product(*[v.values for v in grid]) if grid else [()]:
+        point = dict(zip([v.name for v in grid], combo))
+        for _ in range(samples if dists else 1):
+            row = dict(point)
+            row.update({v.name: v.draw(rng) for v in dists})
+            out.append(row)
+    return out
+
+
+def run_key(index, varied):
+    """A run's identity in runs.csv: its index and a hash of its values."""
+    text = json.dumps(varied, sort_keys=True, default=str)
+    return f"{index}-{hashlib.sha1(text.encode()).hexdigest()[:10]}"
+
+
+def run_one(scenario, fixed, varied, engine="inprocess", ssp=None, library=None):
+    """One closed loop; a row of metrics with status ok, or status failed and the reason.
+    Module level, so that Dask workers can import and call it. ssp: the FMU engines' SSP;
+    library: the native engine's library (both built by the campaign before it starts)."""
+    from fxsmc import engines
+    try:
+        values = scenarios.values(scenario, **dict(fixed, **varied))
+        check_parameters(values)
+        trace = engines.run(values, engine, ssp=ssp, library=library,
+                            order="jacobi" if engine == "libcosim" else "gauss-seidel")
+        m = metrics.compute(trace, values["sigma"])
+        row = {k: m[k] for k in ("IAE", "ISE", "peak_u", "u_total_variation",
+                                 "reach_time_S")}
+        row.update({f"settling_{b}": m["settling_time"][b] for b in m["settling_time"]})
+        row["d_error_rms"] = metrics.d_error_rms(trace, values["m"])
+        if not all(math.isfinite(row[k]) for k in ("IAE", "ISE", "peak_u")):
+            raise ArithmeticError("a metric is not finite")
+        return dict(row, status="ok", error="")
+    except Exception as exc:                     # a run's failure is data, not a crash
+        reason = f"{type(exc).__name__}: {exc}".replace("\n", " ")
+        return dict({k: "" for k in METRIC_COLUMNS}, status="failed", error=reason[:300])
+
+
+class Table:
+    """DIR/runs.csv, appended row by row; knows which runs are done."""
+
+    def __init__(self, path, varied_names, resume):
+        self.path = path
+        self.columns = ["run"] + list(varied_names) + METRIC_COLUMNS + ["status", "error"]
+        self.done = {}
+        if resume and os.path.exists(path):
+            with open(path, newline="") as fh:
+                reader = csv.DictReader(fh)
+                if reader.fieldnames != self.columns:
+                    raise SpecError(f"{path}: its columns are not this campaign's; "
+                                    "use another --out or drop --resume")
+                self.done = {r["run"]: r for r in reader}
+        elif os.path.exists(path):
+            os.remove(path)
+        new = not os.path.exists(path)
+        self.fh = open(path, "a", newline="")
+        self.writer = csv.DictWriter(self.fh, fieldnames=self.columns)
+        if new:
+            self.writer.writeheader()
+            self.fh.flush()
+
+    def add(self, key, varied, result):
+        row = dict(varied, run=key, **result)
+        self.writer.writerow({c: _cell(row.get(c, "")) for c in self.columns})
+        self.fh.flush()
+        self.done[key] = row
+
+    def close(self):
+        self.fh.close()
+
+
+def _cell(x):
+    if x is None:
+        return ""
+    return repr(x) if isinstance(x, float) else x
+
+
+class Progress:
+    """A one-line progress bar on stderr (a terminal) or a line every 10 % (a log)."""
+
+    def __init__(self, total, label="sweep"):
+        self.total, self.label, self.count, self.failed = total, label, 0, 0
+        self.t0 = time.perf_counter()
+        self.tty = sys.stderr.isatty()
+        self.shown = -1
+
+    def update(self, failed=False):
+        self.count += 1
+        self.failed += failed
+        frac = self.count / max(1, self.total)
+        if self.tty:
+            bar = "#" * int(30 * frac)
+            print(f"\r{self.label} [{bar:30s}] {self.count}/{self.total} "
+                  f"({self.failed} failed) {time.perf_counter() - self.t0:.0f} s", end="",
+                  file=sys.stderr, flush=True)
+            if self.count == self.total:
+                print(file=sys.stderr)
+        elif int(10 * frac) > self.shown:
+            self.shown = int(10 * frac)
+            print(f"{self.label}: {self.count}/{self.total} runs ({self.failed} failed), "
+                  f"{time.perf_counter() - self.t0:.0f} s", file=sys.stderr, flush=True)
+
+
+def default_engine():
+    """The engine campaigns use when none is named: native once its library is built
+    (build/out/libfxsmc_engine.so, by `fxsmc build` or an earlier native run; rebuilt on use
+    when its sources changed), else inprocess. Both give the same trace bit for bit."""
+    from fxsmc.fmi import engine_library as cbuild
+    return "native" if cbuild.library_path().exists() else "inprocess"
+
+
+# Runs per Dask task: a task costs the scheduler and the worker a few ms, which is nothing
+# next to an in-process run (~0.1 s) but more than a native one (~2 ms).
+BATCH = {"native": 50, "inprocess": 4}
+
+
+def batch_size(engine, n_runs, n_workers):
+    """Runs per task: up to BATCH[engine], but small enough that every worker gets about
+    four tasks (so that the last tasks do not leave workers idle)."""
+    return max(1, min(BATCH.get(engine, 1), math.ceil(n_runs / (4 * max(1, n_workers)))))
+
+
+def run_batch(scenario, fixed, batch, engine="inprocess", ssp=None, library=None):
+    """run_one for each (key, varied) of a batch, in one Dask task: [(key, varied, row)]."""
+    return [(k, r, run_one(scenario, fixed, r, engine, ssp, library)) for k, r in batch]
+
+
+def execute(out, scenario, varies, fixed=None, samples=1, seed=0, engine=None,
+            scheduler=None, workers=None, resume=False, label="sweep", log=None, plan=None):
+    """Run a campaign on Dask (a LocalCluster, or `scheduler`); returns the rows of
+    runs.csv. Runs already in runs.csv are skipped with resume=True. engine None: the
+    default_engine(). `plan`: the runs ([{name: value}]) when they are not the product of
+    `varies` (e.g. paired values). Runs go to the workers in batches (batch_size); each row
+    is still written as its batch arrives, and a failed run is still its own failed row."""
+    engine = engine or default_engine()
+    log = log or (lambda s: print(s, file=sys.stderr, flush=True))
+    fixed = dict(fixed or {})
+    os.makedirs(out, exist_ok=True)
+    if plan is None:
+        plan = runs(varies, samples, seed)
+        names = list(dict.fromkeys(v.name for v in varies))
+    else:
+        names = list(dict.fromkeys(k for r in plan for k in r))
+    table = Table(os.path.join(out, "runs.csv"), names, resume)
+    todo = [(run_key(i, r), r) for i, r in enumerate(plan)]
+    todo = [(k, r) for k, r in todo if k not in table.done]
+    resources = prepare(engine, log)
+    progress = Progress(len(todo), f"{label} ({engine} engine)")
+    try:
+        if todo:
+            with _client(scheduler, workers) as client:
+                for k, r, result in evaluate(client, scenario, fixed, todo, engine,
+                                             resources, label, log):
+                    table.add(k, r, result)
+                    progress.update(result["status"] != "ok")
+    finally:
+        table.close()
+    with open(table.path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def prepare(engine, log=None):
+    """What the workers of `engine` need, built once before they start: (ssp, library), the
+    FMU engines' SSP or the native engine's library (None where not needed)."""
+    if engine == "native":
+        from fxsmc.fmi import engine_library as cbuild
+        return None, str(cbuild.ensure(log=log))
+    if engine != "inprocess":
+        from fxsmc.engines import built_ssp
+        return str(built_ssp()), None
+    return None, None
+
+
+def evaluate(client, scenario, fixed, todo, engine, resources, label="runs", log=None):
+    """Run todo = [(key, varied)] on the Dask client in batches (batch_size); yields
+    (key, varied, row) as the batches complete. resources: prepare(engine)."""
+    log = log or (lambda s: print(s, file=sys.stderr, flush=True))
+    n_workers = sum(client.nthreads().values()) or 1
+    size = batch_size(engine, len(todo), n_workers)
+    log(f"{label}: {len(todo)} runs on the {engine} engine, {n_workers} worker(s), "
+        f"{size} run(s) per task")
+    batches = [todo[i:i + size] for i in range(0, len(todo), size)]
+    futures = [client.submit(run_batch, scenario, fixed, b, engine, *resources,
+                             key=f"{label}-{b[0][0]}-{len(b)}", pure=False, retries=2)
+               for b in batches]
+    from distributed import as_completed
+    for fut in as_completed(futures):
+        yield from fut.result()
+
+
+# The dashboard on a free port: `None` still means the default 8787, which a second cluster
+# (another campaign, a user's own) finds taken and warns about.
+DASHBOARD = ":0"
+
+
+class _client:
+    """A Dask client on an existing scheduler, or on a LocalCluster of one worker process
+    per core (one thread each: a run is pure Python and holds the GIL)."""
+
+    def __init__(self, scheduler, workers):
+        self.scheduler, self.workers = scheduler, workers
+
+    def __enter__(self):
+        from distributed import Client, LocalCluster
+        if self.scheduler:
+            self.cluster = None
+            self.client = Client(self.scheduler)
+        else:
+            n = self.workers or os.cpu_count() or 1
+            self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                        dashboard_address=DASHBOARD, silence_logs=40)
+            self.client = Client(self.cluster)
+        return self.client
+
+    def __exit__(self, *exc):
+        self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+
+
+def scale_benchmark(n_runs=20, scenario="example1-case1", log=print, native_runs=None):
+    """Runs per second: serial in one process, on a LocalCluster of 1 and of 2 workers (the
+    in-process engine), the fmpy engine on 2 workers, and the native engine on 2 workers in
+    batched tasks as campaigns submit them (native_runs runs, default 20 * n_runs);
+    cluster start-up not counted."""
+    from distributed import Client, LocalCluster, wait
+    from fxsmc.fmi import engine_library as cbuild
+    from fxsmc.engines import built_ssp
+    plan = [{"q0": -1.0 - 0.01 * i} for i in range(n_runs)]
+    result = {"runs": n_runs, "scenario": scenario}
+    t0 = time.perf_counter()
+    for r in plan:
+        run_one(scenario, {}, r, "inprocess")
+    serial = time.perf_counter() - t0
+    result["serial_runs_per_s"] = n_runs / serial
+    log(f"bench campaign: serial {n_runs / serial:.2f} runs/s")
+    ssp = str(built_ssp())
+    library = str(cbuild.ensure(log=log))
+    native_plan = [{"q0": -1.0 - 0.01 * i} for i in range(native_runs or 20 * n_runs)]
+    for workers, engine, runs_ in ((1, "inprocess", plan), (2, "inprocess", plan),
+                                   (2, "fmpy", plan), (2, "native", native_plan)):
+        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                          dashboard_address=DASHBOARD, silence_logs=40) as cluster, \
+                Client(cluster) as client:
+            # warm-up: import fxsmc (and unpack the FMUs, load the library) on every worker
+            wait([client.submit(run_one, scenario, {"stop": 0.01}, {"q0": float(i)}, engine,
+                                ssp, library, pure=False) for i in range(2 * workers)])
+            size = batch_size(engine, len(runs_), workers)
+            batches = [[(str(i), r) for i, r in enumerate(runs_[j:j + size], j)]
+                       for j in range(0, len(runs_), size)]
+            t0 = time.perf_counter()
+            wait([client.submit(run_batch, scenario, {}, b, engine, ssp, library, pure=False)
+                  for b in batches])
+            dt = time.perf_counter() - t0
+        key = f"{engine}_{workers}_workers_runs_per_s"
+        result[key] = len(runs_) / dt
+        log(f"bench campaign: {engine}, {workers} worker(s), {size} run(s) per task: "
+            f"{len(runs_) / dt:.2f} runs/s")
+    one, two = result["inprocess_1_workers_runs_per_s"], result["inprocess_2_workers_runs_per_s"]
+    result["scaling_2_over_1"] = two / one
+    # what Dask adds to each run, against the same run in one plain process
+    result["dask_overhead_per_run_fraction"] = (1.0 / one - serial / n_runs) / (serial / n_runs)
+    result["native_over_inprocess_2_workers"] = result["native_2_workers_runs_per_s"] / two
+    log(f"bench campaign: native batched / inprocess on 2 workers: "
+        f"{result['native_over_inprocess_2_workers']:.1f}x (target >= 25x)")
+    return result

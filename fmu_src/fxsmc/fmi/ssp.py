@@ -1,0 +1,495 @@
+"""The closed loop as an SSP 1.0 system: SystemStructure.ssd and one .ssv per scenario.
+
+`write_sources` generates ssp/ from the parameter table, the scenarios and the FMU
+interfaces (so no list of names is kept by hand); `pack` makes build/out/ClosedLoop.ssp
+(SSD and SSVs at the root, FMUs under resources/); `load` reads an .ssp or a folder back
+and checks it, with errors that name the file and the element.
+
+A parameter set (one scenario) is one SSV per component, `<set>.<component>.ssv`, each
+holding only the names that component has (ssv:ParameterSet name="<set>" in all three), so
+that no tool meets a name it cannot bind (OMSimulator logs an error for each). The SSD binds
+example1-case1's three files; choosing another set (--parameter-set NAME) rebinds the three
+together. Choices (controller, disturbance, reference) are Integers 1..N in the FMI 2.0 FMUs
+(Enumerations in FMI 3.0) and ssv:Integer item values here (fxsmc.parameters.Parameter.items):
+every engine applies those (libcosim ignores FMI 2.0 Enumerations); OMSimulator's SSV
+reader applies only ssv:Real, ssv:Integer and ssv:Boolean. The parameter's description
+carries the choice's name for the human reader.
+
+The system carries the fixed-step master and its step for libcosim (osp:FixedStepAlgorithm
+in the default experiment) and for OMSimulator (oms:FixedStepMaster on the system), both
+from the same step.
+"""
+import os
+import tempfile
+import zipfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from xml.etree import ElementTree as ET
+
+from fxsmc import models, parameters, scenarios
+from fxsmc.fmi.face import UNITS
+
+NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+      "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
+      "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
+      "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations",
+      "oms": "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"}
+SSD_NAME = "SystemStructure.ssd"
+DEFAULT_SET = "example1-case1"
+# The components in the SSD's order, each one model (fxsmc.models). The SSD runs their C FMI
+# 2.0 FMUs ("native"), so that the whole loop needs no Python in any tool; the archive
+# carries every kind of every model, and `--controller-fmu` picks another kind for the
+# controller, `--plant-fmu` for the plant and the reference together.
+SSD_KIND = "native"
+COMPONENTS = {c: models.BY_COMPONENT[c] for c in ("reference", "controller", "plant")}
+# Every connection of the loop: (from element, connector) -> (to element, connector).
+CONNECTIONS = [
+    (("reference", "q_ref"), ("controller", "q_ref")),
+    (("reference", "qd_ref"), ("controller", "qd_ref")),
+    (("reference", "qdd_ref"), ("controller", "qdd_ref")),
+    (("plant", "q"), ("controller", "q")),
+    (("plant", "qd"), ("controller", "qd")),
+    (("plant", "f_nominal"), ("controller", "f")),
+    (("plant", "u_applied"), ("controller", "u_applied")),
+    (("controller", "u"), ("plant", "u")),
+]
+SSV_TYPES = {"real": "Real", "enum": "Integer", "bool": "Boolean"}
+
+
+def ssv_name(parameter_set, component):
+    """The file of one component's part of a parameter set."""
+    return f"{parameter_set}.{component}.ssv"
+
+
+def _split_ssv_name(file_name):
+    """(set, component) of an SSV file name made by ssv_name, or None."""
+    parts = file_name[:-len(".ssv")].rsplit(".", 1)
+    return (parts[0], parts[1]) if len(parts) == 2 and parts[1] in COMPONENTS else None
+
+
+class SspError(ValueError):
+    """A missing or malformed SSD/SSV, a binding to an unknown variable, an unknown set."""
+
+
+# -- writing -------------------------------------------------------------------------------
+def _indent(elem):
+    ET.indent(elem, space="  ")
+    return ET.tostring(elem, encoding="unicode", xml_declaration=False)
+
+
+def _text(value):
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return repr(float(value)) if isinstance(value, (int, float)) else str(value)
+
+
+def ssv_document(name, values, component):
+    """The SSV of one component's part of a parameter set: the table rows it has."""
+    rows = COMPONENTS[component].rows
+    root = ET.Element("ssv:ParameterSet", {"xmlns:ssv": NS["ssv"], "xmlns:ssc": NS["ssc"],
+                                           "version": "1.0", "name": name})
+    params = ET.SubElement(root, "ssv:Parameters")
+    for p in rows:
+        node = ET.SubElement(params, "ssv:Parameter", name=p.name)
+        if p.kind == "enum":
+            node.set("description", values[p.name])
+            attrs = {"value": str(p.item_value(values[p.name]))}
+        else:
+            attrs = {"value": _text(values[p.name])}
+        if p.kind == "real" and p.unit:
+            attrs["unit"] = p.unit
+        ET.SubElement(node, "ssv:" + SSV_TYPES[p.kind], attrs)
+    used = sorted({p.unit for p in rows if p.kind == "real" and p.unit})
+    if used:
+        _units(root, used, "ssv:Units")
+    return '<?xml version="1.0" encoding="UTF-8"?>\n' + _indent(root) + "\n"
+
+
+def ssv_documents(name, values):
+    """{file name: text} of a whole parameter set `name` holding `values` (resolved), one SSV
+    per component, as `load` finds them and `--parameter-set name` reads."""
+    return {ssv_name(name, comp): ssv_document(name, values, comp) for comp in COMPONENTS}
+
+
+def _units(parent, names, tag):
+    units = ET.SubElement(parent, tag)
+    for name in names:
+        u = ET.SubElement(units, "ssc:Unit", name=name)
+        ET.SubElement(u, "ssc:BaseUnit", {k: str(e) for k, e in UNITS[name].items()})
+
+
+def ssd_document(parameter_set=DEFAULT_SET, step=1e-3, stop=10.0):
+    root = ET.Element("ssd:SystemStructureDescription", {
+        "xmlns:ssd": NS["ssd"], "xmlns:ssc": NS["ssc"], "xmlns:ssv": NS["ssv"],
+        "xmlns:osp": NS["osp"], "xmlns:oms": NS["oms"], "version": "1.0",
+        "name": "ClosedLoop"})
+    system = ET.SubElement(root, "ssd:System", name="ClosedLoop", description=(
+        "Chen & Krasnov (2025), section 4: the fixed-time sliding-mode controller with its "
+        "disturbance observer on the single-link manipulator, tracking a reference"))
+    elements = ET.SubElement(system, "ssd:Elements")
+    used = set()
+    for comp, model in COMPONENTS.items():
+        c = ET.SubElement(elements, "ssd:Component", {
+            "name": comp, "type": "application/x-fmu-sharedlibrary",
+            "source": f"resources/{model.fmu_file(SSD_KIND)}"})
+        conns = ET.SubElement(c, "ssd:Connectors")
+        for kind, specs in (("input", model.inputs), ("output", model.outputs)):
+            for sig in specs:
+                k = ET.SubElement(conns, "ssd:Connector", name=sig.name, kind=kind,
+                                  description=sig.description)
+                ET.SubElement(k, "ssc:Real", unit=sig.unit)
+                used.add(sig.unit)
+        binds = ET.SubElement(c, "ssd:ParameterBindings")
+        ET.SubElement(binds, "ssd:ParameterBinding", source=ssv_name(parameter_set, comp))
+    cons = ET.SubElement(system, "ssd:Connections")
+    for (a, ac), (b, bc) in CONNECTIONS:
+        ET.SubElement(cons, "ssd:Connection", startElement=a, startConnector=ac,
+                      endElement=b, endConnector=bc)
+    # OMSimulator creates the system only with its master and step given here.
+    oms = ET.SubElement(ET.SubElement(ET.SubElement(system, "ssd:Annotations"),
+                                      "ssc:Annotation", type="org.openmodelica"),
+                        "oms:Annotations")
+    ET.SubElement(ET.SubElement(oms, "oms:SimulationInformation"), "oms:FixedStepMaster",
+                  description="oms-ma", stepSize=repr(step))
+    _units(root, sorted(used), "ssd:Units")
+    exp = ET.SubElement(root, "ssd:DefaultExperiment", startTime="0.0", stopTime=repr(stop))
+    ann = ET.SubElement(ET.SubElement(exp, "ssd:Annotations"), "ssc:Annotation",
+                        type="com.opensimulationplatform")
+    algo = ET.SubElement(ann, "osp:Algorithm")
+    # One worker thread: the Python FMUs share one interpreter lock, so stepping them in
+    # parallel only adds thread hand-offs (measured: 2.8 s against 2.0 s for 10 s at 1 ms).
+    ET.SubElement(algo, "osp:FixedStepAlgorithm", baseStepSize=repr(step), numWorkerThreads="1")
+    return '<?xml version="1.0" encoding="UTF-8"?>\n' + _indent(root) + "\n"
+
+
+def sources():
+    """{file name: text} of ssp/: the SSD and one SSV per scenario."""
+    files = {SSD_NAME: ssd_document()}
+    for name in scenarios.SCENARIOS:
+        files.update(ssv_documents(name, scenarios.values(name)))
+    return files
+
+
+def add_parameter_set(path, name, values):
+    """Put the parameter set `name` (`values`) into the SSP at `path`, an .ssp archive or a
+    folder, replacing a set of that name: `fxsmc simulate --ssp PATH --parameter-set NAME`
+    then runs it. Returns the files' names."""
+    path = Path(path)
+    files = ssv_documents(name, values)
+    if path.is_dir():
+        for f, text in files.items():
+            (path / f).write_text(text)
+        return list(files)
+    # Rewrite the archive without the old entries (a zip cannot replace a member in place),
+    # then swap it in: a reader never sees half an archive.
+    tmp = path.with_name(path.name + ".tmp")
+    with zipfile.ZipFile(path) as old, zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
+        for info in old.infolist():
+            if info.filename not in files:
+                z.writestr(info, old.read(info.filename))
+        for f, text in files.items():
+            z.writestr(zipfile.ZipInfo(f, (2026, 1, 1, 0, 0, 0)), text)
+    os.replace(tmp, path)
+    _EXTRACTED.pop(str(path.resolve()), None)          # unpack the new one on next use
+    return list(files)
+
+
+def write_sources(directory):
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    for name, text in sources().items():
+        (directory / name).write_text(text)
+
+
+def pack(path, fmus, source_dir):
+    """The .ssp archive: SSD and SSVs from source_dir at its root, FMUs under resources/.
+    Entries get a fixed date so that the same inputs give the same archive."""
+    path = Path(path)
+    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
+        for f in sorted(Path(source_dir).iterdir()):
+            if f.suffix in (".ssd", ".ssv"):
+                z.writestr(zipfile.ZipInfo(f.name, (2026, 1, 1, 0, 0, 0)), f.read_bytes())
+        files = {m.fmu_file(kind) for m in COMPONENTS.values() for kind in models.KINDS}
+        for fmu in sorted(files):
+            z.write(fmus[Path(fmu).stem], f"resources/{fmu}")
+    return path
+
+
+def chosen_fmus(controller_fmu=None, plant_fmu=None):
+    """{component: FMU file in resources/} of the components whose FMU is not the SSD's:
+    the controller's of kind `controller_fmu`, the plant's and the reference's of kind
+    `plant_fmu` (fxsmc.models.KINDS)."""
+    kinds = {"controller": controller_fmu, "plant": plant_fmu, "reference": plant_fmu}
+    return {c: COMPONENTS[c].fmu_file(k) for c, k in kinds.items() if k}
+
+
+def use_fmus(system, controller_fmu=None, plant_fmu=None):
+    """The system with its controller running its FMU of kind `controller_fmu` and its plant
+    and reference theirs of kind `plant_fmu` (None: the SSD's)."""
+    from fmpy import read_model_description
+    for name, file in chosen_fmus(controller_fmu, plant_fmu).items():
+        fmu = system.root / "resources" / file
+        if not fmu.is_file():
+            raise SspError(f"{system.source}: no resources/{fmu.name} (built by 'fxsmc build')")
+        comp = system.components[name]
+        md = read_model_description(str(fmu))
+        system.components[name] = Component(
+            comp.name, fmu, {v.name: (v.causality, v.type) for v in md.modelVariables},
+            comp.binding)
+    return system
+
+
+def use_controller(system, which):
+    """The system with its controller component running its FMU of kind `which`."""
+    return use_fmus(system, controller_fmu=which)
+
+
+def needs_python(fmu):
+    """Whether an FMU needs a Python interpreter in the host: a pythonfmu FMU (its
+    generationTool, its resources/slavemodule.txt, or a binary linked to libpython)."""
+    import re
+    with zipfile.ZipFile(fmu) as z:
+        names = z.namelist()
+        md = z.read("modelDescription.xml").decode()
+        tool = re.search(r'generationTool="([^"]*)"', md)
+        if (tool and "python" in tool.group(1).lower()) or "resources/slavemodule.txt" in names:
+            return True
+        return any(re.search(rb"libpython|python3[0-9]*\.dll", z.read(n), re.I)
+                   for n in names if n.startswith("binaries/"))
+
+
+RUN_SET = "fxsmc-run"
+
+
+def write_run_folder(system, directory, values, wire_u_applied=True, controller_fmu=None,
+                     plant_fmu=None):
+    """An SSP folder in `directory` that runs `values` in another tool (libcosim,
+    OMSimulator): resources/ linked, the values as RUN_SET's SSVs, and a copy of the SSD
+    bound to them, with the step of `values` for both masters, (optionally) without the
+    u_applied connection and with another controller FMU, or plant and reference FMUs, of
+    the package. Returns the SSD's path."""
+    chosen = chosen_fmus(controller_fmu, plant_fmu)
+    directory = Path(directory)
+    for prefix, uri in NS.items():
+        ET.register_namespace(prefix, uri)      # libcosim reads the prefixes literally
+    (directory / "resources").symlink_to(system.root / "resources", target_is_directory=True)
+    for name, text in ssv_documents(RUN_SET, values).items():
+        (directory / name).write_text(text)
+    tree = ET.parse(system.root / SSD_NAME)
+    root = tree.getroot()
+    step = repr(float(values["step"]))
+    for c in root.iterfind("ssd:System/ssd:Elements/ssd:Component", NS):
+        for b in c.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", NS):
+            b.set("source", ssv_name(RUN_SET, c.get("name")))
+        if c.get("name") in chosen:
+            c.set("source", f"resources/{chosen[c.get('name')]}")
+    use_fmus(system, controller_fmu, plant_fmu)             # checks that the files are there
+    for a in root.iter(f"{{{NS['osp']}}}FixedStepAlgorithm"):
+        a.set("baseStepSize", step)
+    for a in root.iter(f"{{{NS['oms']}}}FixedStepMaster"):
+        a.set("stepSize", step)
+    if not wire_u_applied:
+        conns = root.find("ssd:System/ssd:Connections", NS)
+        for k in list(conns):
+            if (k.get("endElement"), k.get("endConnector")) == ("controller", "u_applied"):
+                conns.remove(k)
+    tree.write(directory / SSD_NAME, encoding="UTF-8", xml_declaration=True)
+    return directory / SSD_NAME
+
+
+# -- reading -------------------------------------------------------------------------------
+@dataclass
+class Component:
+    name: str
+    fmu: Path
+    variables: dict = field(default_factory=dict)   # name -> (causality, type)
+    binding: str = ""                               # the bound SSV file name
+
+
+@dataclass
+class System:
+    source: Path                                    # what the user named: .ssp or folder
+    root: Path                                      # the folder that holds the SSD
+    components: dict
+    connections: list
+    start: float
+    stop: float
+    step: float
+    parameter_sets: dict                            # set name -> {component: SSV file}
+
+
+def _parse(path, what, label):
+    try:
+        return ET.parse(path).getroot()
+    except FileNotFoundError:
+        raise SspError(f"{label}: no such file") from None
+    except ET.ParseError as exc:
+        raise SspError(f"{label}: malformed {what}: {exc}") from None
+
+
+def _label(source, name):
+    """How messages name a file of the SSP: archive:member, or the path in a folder."""
+    source = Path(source)
+    return str(source / name) if source.is_dir() else f"{source}:{name}"
+
+
+def _tag(node, prefix, name):
+    return node.tag == f"{{{NS[prefix]}}}{name}"
+
+
+_EXTRACTED = {}
+
+
+def folder_of(path):
+    """The folder an .ssp unpacks to (once per process), or the folder given."""
+    path = Path(path)
+    if path.is_dir():
+        return path.resolve()
+    if not path.exists():
+        raise SspError(f"{path}: no such file")
+    key = str(path.resolve())
+    if key not in _EXTRACTED:
+        tmp = Path(tempfile.mkdtemp(prefix="fxsmc-ssp-"))
+        try:
+            with zipfile.ZipFile(path) as z:
+                z.extractall(tmp)
+        except zipfile.BadZipFile:
+            raise SspError(f"{path}: not an SSP (zip) archive") from None
+        _EXTRACTED[key] = tmp
+    return _EXTRACTED[key]
+
+
+def load(path):
+    """Read and check an SSP (archive or folder) and its SSVs."""
+    from fmpy import read_model_description
+    root = folder_of(path)
+    ssd_path = _label(path, SSD_NAME)
+    ssd = _parse(root / SSD_NAME, "SSD", ssd_path)
+    if not _tag(ssd, "ssd", "SystemStructureDescription"):
+        raise SspError(f"{ssd_path}: root element is not ssd:SystemStructureDescription")
+    system = ssd.find("ssd:System", NS)
+    if system is None:
+        raise SspError(f"{ssd_path}: no ssd:System element")
+    comps = {}
+    for c in system.iterfind("ssd:Elements/ssd:Component", NS):
+        name, source = c.get("name"), c.get("source")
+        if not name or not source:
+            raise SspError(f"{ssd_path}: ssd:Component without name or source")
+        fmu = root / source
+        if not fmu.is_file():
+            raise SspError(f"{ssd_path}: ssd:Component '{name}': no file {source}")
+        md = read_model_description(str(fmu))
+        comp = Component(name, fmu, {v.name: (v.causality, v.type) for v in md.modelVariables})
+        bindings = c.findall("ssd:ParameterBindings/ssd:ParameterBinding", NS)
+        if len(bindings) > 1:
+            raise SspError(f"{ssd_path}: ssd:Component '{name}': more than one "
+                           "ssd:ParameterBinding (this tool reads one)")
+        if bindings:
+            comp.binding = bindings[0].get("source", "")
+            if not comp.binding:
+                raise SspError(f"{ssd_path}: ssd:Component '{name}': ssd:ParameterBinding "
+                               "without source (inline values are not read)")
+        comps[name] = comp
+    if not comps:
+        raise SspError(f"{ssd_path}: ssd:System has no ssd:Component")
+    connections = []
+    for k in system.iterfind("ssd:Connections/ssd:Connection", NS):
+        ends = (k.get("startElement"), k.get("startConnector"), k.get("endElement"),
+                k.get("endConnector"))
+        for elem, conn, want in ((ends[0], ends[1], "output"), (ends[2], ends[3], "input")):
+            if elem not in comps:
+                raise SspError(f"{ssd_path}: ssd:Connection {'.'.join(ends[:2])} -> "
+                               f"{'.'.join(ends[2:])}: no component '{elem}'")
+            if comps[elem].variables.get(conn, (None,))[0] != want:
+                raise SspError(f"{ssd_path}: ssd:Connection {'.'.join(ends[:2])} -> "
+                               f"{'.'.join(ends[2:])}: {elem} has no {want} '{conn}'")
+        connections.append(((ends[0], ends[1]), (ends[2], ends[3])))
+    exp = ssd.find("ssd:DefaultExperiment", NS)
+    start = float(exp.get("startTime", 0.0)) if exp is not None else 0.0
+    stop = float(exp.get("stopTime", 10.0)) if exp is not None else 10.0
+    fixed = ssd.find("ssd:DefaultExperiment/ssd:Annotations/ssc:Annotation/"
+                     "osp:Algorithm/osp:FixedStepAlgorithm", NS)
+    step = float(fixed.get("baseStepSize")) if fixed is not None else 1e-3
+    sets = {}
+    for f in sorted(root.glob("*.ssv")):
+        split = _split_ssv_name(f.name)
+        if split is None:
+            raise SspError(f"{_label(path, f.name)}: not named <set>.<component>.ssv with "
+                           "a component of " + SSD_NAME)
+        doc = _parse(f, "SSV", _label(path, f.name))
+        sets.setdefault(doc.get("name", split[0]), {})[split[1]] = f.name
+    return System(Path(path), root, comps, connections, start, stop, step, sets)
+
+
+def read_set(system, name=None):
+    """Parameter values {name: value} of the set `name` (default: the one the SSD binds),
+    checked against the components' variables and the table's ranges."""
+    if name is None:
+        files = {c.name: c.binding for c in system.components.values() if c.binding}
+    elif name in system.parameter_sets:
+        files = system.parameter_sets[name]
+    else:
+        raise SspError(f"{system.source}: no parameter set '{name}' (one of: "
+                       + ", ".join(system.parameter_sets) + ")")
+    values = {}
+    for comp, file in files.items():
+        values.update(_read_ssv(system, system.components[comp], file))
+    return values
+
+
+def _read_ssv(system, component, file):
+    """{name: value} of one component's SSV, each name one the component has, each value of
+    its row's SSV type and in its range."""
+    path = _label(system.source, file)
+    doc = _parse(system.root / file, "SSV", path)
+    if not _tag(doc, "ssv", "ParameterSet"):
+        raise SspError(f"{path}: root element is not ssv:ParameterSet")
+    values = {}
+    for p in doc.iterfind("ssv:Parameters/ssv:Parameter", NS):
+        pname = p.get("name")
+        if len(p) != 1:
+            raise SspError(f"{path}: ssv:Parameter '{pname}': expected one typed value")
+        if component.variables.get(pname, (None,))[0] not in ("parameter", "input"):
+            raise SspError(f"{path}: ssv:Parameter '{pname}': component '{component.name}' "
+                           "has no parameter or input of that name")
+        try:
+            row = parameters.lookup(pname)
+        except parameters.ParameterError as exc:
+            raise SspError(f"{path}: ssv:Parameter '{pname}': {exc}") from None
+        want = "ssv:" + SSV_TYPES[row.kind]
+        got = p[0].tag.replace("{%s}" % NS["ssv"], "ssv:")
+        text = p[0].get("value")
+        try:
+            if got != want:
+                raise parameters.ParameterError(
+                    f"{got} given, {want} expected"
+                    + (f" ({row.valid_items})" if row.kind == "enum" else ""))
+            if row.kind == "enum":
+                try:
+                    number = int(text)
+                except (TypeError, ValueError):
+                    raise parameters.ParameterError(
+                        f"{pname} = {text!r}: must be {row.valid_items}") from None
+                values[pname] = row.item_choice(number)
+            else:
+                values[pname] = row.parse(text)
+        except parameters.ParameterError as exc:
+            raise SspError(f"{path}: ssv:Parameter '{pname}': {exc}") from None
+    return values
+
+
+def default_path():
+    from fxsmc.fmi.build import DEFAULT_OUT
+    return DEFAULT_OUT / "ClosedLoop.ssp"
+
+
+def schema_problems(path, kind):
+    """Problems of an SSD or SSV file against the SSP 1.0 schema (shipped with fmpy)."""
+    import fmpy
+    from lxml import etree
+    xsd = os.path.join(os.path.dirname(fmpy.__file__), "ssp", "schema",
+                       {"ssd": "SystemStructureDescription.xsd",
+                        "ssv": "SystemStructureParameterValues.xsd"}[kind])
+    schema = etree.XMLSchema(etree.parse(xsd))
+    ok = schema.validate(etree.parse(str(path)))
+    return [] if ok else [str(e) for e in schema.error_log]

@@ -1,0 +1,166 @@
+"""The models: one descriptor per FMU model, read by everything that makes or runs one.
+
+A `Model` says what an FMU of it declares and where its code is: its name (modelName,
+modelIdentifier and the pythonfmu face's class), its element in the SSP, its parameters
+(the rows of the one table, fxsmc.parameters.TABLE, whose component it owns), its inputs and
+outputs (start value, unit, description), which parameters are tunable, and its folder: the
+model's C (`model.c` over the glue's contract, fmu_src/glue/fmu.h, plus any physics files)
+and its pythonfmu face (`<name>.py`). Both modelDescription writers, the C variable header,
+the faces, the SSP's components and connectors, the builds, the native engine and the
+parity tests read these records; `fmu_file` is the one place an FMU file is named.
+
+A new model is its folder and one entry in MODELS.
+"""
+import math
+from dataclasses import dataclass, field
+
+from fxsmc.parameters import TABLE
+
+# The FMUs of a model: its pythonfmu face (FMI 2.0, needs Python in the host) and its C
+# model on the shared glue, FMI 2.0 ("native") and FMI 3.0 ("fmi3"); no Python needed.
+KINDS = ("python", "native", "fmi3")
+FMI_VERSION = {"python": 2, "native": 2, "fmi3": 3}
+
+
+@dataclass(frozen=True)
+class Signal:
+    """An input or output: a Real, continuous."""
+    name: str
+    start: float
+    unit: str
+    description: str
+
+
+@dataclass(frozen=True)
+class Model:
+    name: str                   # modelName = modelIdentifier = the face's class
+    component: str              # its element in the SSP (and its rows' component)
+    folder: str                 # its sources, relative to the source root (fxsmc.resources)
+    description: str            # the pythonfmu face's; the C FMUs add "; native C99"
+    rows: tuple                 # its parameters: rows of the table
+    inputs: tuple = ()          # Signals
+    outputs: tuple = ()
+    tunable: frozenset = frozenset()    # rows that may change between steps
+    physics: tuple = ()         # C files of the folder beside model.h and model.c
+    header: str = ""            # the generated variable header its model.h includes
+    # Outputs "exact" (start value until the first step) or "calculated" when
+    # initialization ends (InitialUnknowns: every parameter and the inputs named here).
+    outputs_initial: str = "exact"
+    initial_input_dependencies: dict = field(default_factory=dict)
+    header_extra: object = None  # () -> C text for the header (the controller's law names)
+
+    def fmu_file(self, kind):
+        """The file name of this model's FMU of one kind (KINDS): the one place FMU files
+        are named (FixedTimeSMC.fmu, FixedTimeSMC-native.fmu, FixedTimeSMC-fmi3.fmu)."""
+        if kind not in KINDS:
+            raise ValueError(f"unknown FMU kind {kind!r} (one of: {', '.join(KINDS)})")
+        return f"{self.name}.fmu" if kind == "python" else f"{self.name}-{kind}.fmu"
+
+    @property
+    def face(self):
+        """The pythonfmu face's file, relative to the source root."""
+        return f"{self.folder}/{self.name}.py"
+
+    @property
+    def c_files(self):
+        """The model's own C files (names in its folder): model.h, model.c, its physics."""
+        return ("model.h", "model.c") + tuple(self.physics)
+
+    @property
+    def native_description(self):
+        return self.description + "; native C99"
+
+    def signal(self, name):
+        return next(s for s in self.inputs + self.outputs if s.name == name)
+
+
+def _rows(*components):
+    return tuple(p for p in TABLE if p.component in components)
+
+
+def _controller_rows():
+    return _rows("controller", "observer")
+
+
+def _law_names_header():
+    # The C code maps the position of the controller's name in CONTROLLERS to its law
+    # (FxLawKind in fmu_src/controller/model.h).
+    from fxsmc.parameters import CONTROLLERS
+    if tuple(CONTROLLERS) != C_LAW_ORDER:
+        raise RuntimeError("fxsmc.parameters.CONTROLLERS changed: update FxLawKind in "
+                           "fmu_src/controller/model.h and C_LAW_ORDER")
+    names = ", ".join('"%s"' % c for c in CONTROLLERS)
+    return (f"#define FX_N_CONTROLLERS {len(CONTROLLERS)}\n"
+            f"#define FX_CONTROLLER_NAMES {{{names}}}\n\n")
+
+
+C_LAW_ORDER = ("proposed", "proposed-as-printed", "proposed-discontinuous", "li", "liu")
+
+CONTROLLER = Model(
+    "FixedTimeSMC", "controller", "fmu_src/controller",
+    "Fixed-time sliding-mode controller with a fixed-time disturbance observer (Chen & "
+    "Krasnov 2025, corrected), sampled at every communication point",
+    _controller_rows(),
+    inputs=(
+    Signal("q", 0.0, "rad", "measured position x1 = q at this communication point"),
+    Signal("qd", 0.0, "rad/s", "measured velocity x2 = q' at this communication point"),
+    Signal("q_ref", 0.0, "rad", "reference position x_r"),
+    Signal("qd_ref", 0.0, "rad/s", "reference velocity x_r'"),
+    Signal("qdd_ref", 0.0, "rad/s2", "reference acceleration x_r''"),
+    Signal("f", 0.0, "rad/s2", "known dynamics f(t, x) of (2.2), x2' = f + b*u + d; for the "
+     "manipulator connect the plant's f_nominal"),
+    Signal("u_applied", 0.0, "N.m", "the u the plant integrated over the last step (connect the "
+     "plant's u_applied; needed in Jacobi order or with actuator limits). Never set during "
+     "stepping: the observer assumes the controller's own last u was applied"),
+    ),
+    outputs=(
+    Signal("u", 0.0, "N.m", "control input, to hold until the next communication point"),
+    Signal("S", 0.0, "rad/s", "sliding variable of the chosen law ((3.24) for proposed)"),
+    Signal("e1", 0.0, "rad", "position error e1 = q - q_ref"),
+    Signal("e2", 0.0, "rad/s", "velocity error e2 = qd - qd_ref"),
+    Signal("d_hat", 0.0, "rad/s2", "observer estimate (3.20) of the lumped disturbance d of (2.2) "
+     "(for the manipulator: disturbance torque / m, plus model mismatch)"),
+    ),
+    # The law's gains can change between steps; the variant, the input gain and the
+    # observer (whose state depends on them) are fixed.
+    tunable=frozenset(p.name for p in _rows("controller")) - {"controller", "input_gain"},
+    header="fxsmc_variables.h", header_extra=_law_names_header)
+
+MANIPULATOR = Model(
+    "Manipulator", "plant", "plant/Manipulator",
+    "Single-link manipulator m q'' + b q' + n sin(q) = u + d of Chen & Krasnov (2025), "
+    "section 4; RK4 with u held, split at the disturbance's jumps",
+    _rows("plant"),
+    inputs=(
+    Signal("u", 0.0, "N.m", "control torque from the controller, held over the step"),
+    Signal("d_ext", 0.0, "N.m", "external disturbance torque, added to the disturbance profile "
+     "and held over the step (optional)"),
+    ),
+    outputs=(
+    Signal("q", -1.0, "rad", "measured position q (the state plus noise_q noise)"),
+    Signal("qd", 0.0, "rad/s", "measured velocity q' (the state plus noise_qd noise)"),
+    Signal("d", 0.5, "N.m", "disturbance torque applied at this time (profile + d_ext)"),
+    Signal("u_applied", 0.0, "N.m", "the u integrated over the last step, after the actuator "
+     "limit: connect to the controller's u_applied"),
+    Signal("f_nominal", math.sin(1.0), "rad/s2", "known dynamics -(b q' + n sin q)/m of the "
+     "measured q, q' with the nominal parameters: connect to the controller's f"),
+    ),
+    physics=("manipulator.h", "manipulator.c", "pyrandom.h", "pyrandom.c"),
+    header="manipulator_variables.h", outputs_initial="calculated",
+    initial_input_dependencies={"d": ("d_ext",)})
+
+REFERENCE = Model(
+    "Reference", "reference", "plant/Reference",
+    "Reference trajectory q_r = offset + A sin(w t + phase), or constant",
+    _rows("reference"),
+    outputs=(
+    Signal("q_ref", 0.0, "rad", "reference position q_r"),
+    Signal("qd_ref", 1.0, "rad/s", "reference velocity q_r'"),
+    Signal("qdd_ref", 0.0, "rad/s2", "reference acceleration q_r''"),
+    ),
+    physics=("reference.h", "reference.c"),
+    header="reference_variables.h", outputs_initial="calculated")
+
+MODELS = (CONTROLLER, MANIPULATOR, REFERENCE)
+BY_NAME = {m.name: m for m in MODELS}
+BY_COMPONENT = {m.component: m for m in MODELS}

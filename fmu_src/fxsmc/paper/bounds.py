@@ -1,0 +1,100 @@
+"""Every theorem's time bound, with the conditions it needs.
+
+A bound is a number only when all its conditions hold; otherwise it is "not guaranteed"
+and says which condition failed (paper-notes 4, 5). Times in seconds.
+"""
+from dataclasses import dataclass, field
+
+from fxsmc.paper.functions import Phi, xi_gains
+
+
+@dataclass
+class Bound:
+    name: str
+    theorem: str
+    meaning: str
+    formula_value: float                 # what the formula gives, whether or not it applies
+    conditions: list = field(default_factory=list)   # [(text, holds)]
+
+    @property
+    def guaranteed(self):
+        return all(ok for _, ok in self.conditions)
+
+    @property
+    def value(self):
+        """The bound, or None when a condition fails."""
+        return self.formula_value if self.guaranteed else None
+
+    def failed(self):
+        return [text for text, ok in self.conditions if not ok]
+
+    def as_dict(self):
+        return {"name": self.name, "theorem": self.theorem, "meaning": self.meaning,
+                "value": self.value, "guaranteed": self.guaranteed,
+                "conditions": [{"condition": c, "holds": ok} for c, ok in self.conditions]}
+
+
+def disturbance_bound(values):
+    """sup |d(t)| of the plant's disturbance for resolved parameter values (its kind,
+    amplitude and scale): the d_max that `compute` takes."""
+    from fxsmc.paper.plant import Disturbance
+    return Disturbance(values["disturbance"], values["d_amplitude"], values["d_frequency"],
+                       values["d_scale"]).bound()
+
+
+def residual_disturbance(values, d_max):
+    """sup |d - d_hat| that the reaching condition gamma*k2 > sup|d - d_hat| must dominate:
+    with the observer, its guarantee alpha*sigma_obs after T_obs (Thm 3.5 corrected); without
+    it, sup|d|/m (the lumped disturbance of (2.2))."""
+    if values["observer"]:
+        return values["alpha"] * values["observer_sigma"]
+    return d_max / values["m"]
+
+
+def theorem_3_6_conditions(values, d_max, d_tilde_max=None):
+    """Theorem 3.6's inequalities as (lhs name, lhs, rhs name, rhs): each holds when
+    lhs > rhs. The reaching condition gamma*k2 > sup|d - d_hat| (t_r), then t_s's
+    lambda1*k3 > sigma and lambda1*k2 > sigma (paper-notes 4, 5). A tuner ranks settings by
+    how far lhs/rhs is from 1; `compute` turns them into the bounds' conditions."""
+    lam1, sigma, k3, gamma = (values[k] for k in ("lambda1", "sigma", "k3", "gamma"))
+    _, k2 = xi_gains(k3)
+    if d_tilde_max is None:
+        d_tilde_max = residual_disturbance(values, d_max)
+    return [("gamma*k2", gamma * k2, "sup|d - d_hat|", d_tilde_max),
+            ("lambda1*k3", lam1 * k3, "sigma", sigma),
+            ("lambda1*k2", lam1 * k2, "sigma", sigma)]
+
+
+def compute(values, d_max, d_tilde_max=None):
+    """All bounds for resolved parameter values; d_max: sup |d(t)| of the plant's
+    disturbance; d_tilde_max: a bound on |d - d_hat| the user asserts (default: the one the
+    theorems give, see residual_disturbance)."""
+    lam1, lam2, sigma, k3 = (values[k] for k in ("lambda1", "lambda2", "sigma", "k3"))
+    _, k2 = xi_gains(k3)
+    base = 5.0 / k3 + 1.0 / k2                                   # Theorem 3.1's T0
+    reach, ts_cond1, ts_cond2 = [
+        (f"{a} = {x:.4g} > {b} = {y:.4g}" if a == "gamma*k2" else f"{a} = {x:.4g} > "
+         f"{b} = {y:g}", x > y) for a, x, b, y in theorem_3_6_conditions(values, d_max,
+                                                                           d_tilde_max)]
+    _, obs_k2 = xi_gains(values["observer_k3"])
+    beta, alpha, obs_sigma = values["beta"], values["alpha"], values["observer_sigma"]
+    t_obs = (5.0 / values["observer_k3"] + 1.0 / obs_k2) / beta
+    t_r = (5.0 / k3 + (1.0 - sigma) / k2) / lam2
+    t_s = (5.0 / (lam1 * k3 - sigma) if ts_cond1[1] else float("nan")) + (
+        (1.0 - sigma) / (lam1 * k2 - sigma) if ts_cond2[1] else float("nan"))
+    obs_on = ("observer on", bool(values["observer"]))
+    phi = Phi(sigma, k3)
+    return [
+        Bound("T0", "Thm 3.1", "y' = -sign(y)Xi(y) reaches 0", base),
+        Bound("t_s1", "Thm 3.2", "on S1 = 0, e1 reaches 0", base / lam1),
+        Bound("t_1", "Thm 3.3", "law (3.12): e1 = e2 = 0", (1 / lam1 + 1 / lam2) * base,
+              [reach]),
+        Bound("T1", "Thm 3.4, (3.18)", "y' = -sign(y)Phi(y) reaches |y| <= sigma", base),
+        Bound("T_obs", "Thm 3.5", f"|E_tilde| <= sigma_obs, so |d - d_hat| <= alpha*sigma_obs "
+              f"= {alpha * obs_sigma:g}", t_obs),
+        Bound("t_r", "Thm 3.6", "law (3.25): |S| <= sigma", t_r, [reach]),
+        Bound("t_s", "Thm 3.6", "after t_r: |e1| < sigma", t_s, [ts_cond1, ts_cond2]),
+        Bound("T_max", "Thm 3.6", f"|e1| < sigma and |e2| < sigma + lambda1*Phi(sigma) = "
+              f"{sigma + lam1 * phi.value(sigma):.4g}: t_r + t_s + T_obs",
+              t_r + t_s + t_obs, [reach, ts_cond1, ts_cond2, obs_on]),
+    ]

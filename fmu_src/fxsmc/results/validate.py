@@ -1,0 +1,174 @@
+"""Tube comparison of a result trace against a reference trace.
+
+The method of the Modelica Association's csv-compare regression tool and of fmpy's
+validate_result: around the reference goes a band that tolerates, at each time, a small
+shift in time (the reference's extremes over [t - time_tol, t + time_tol]) and a distance in
+value (abs_tol + rel_tol*|reference|). The result passes where it stays inside the band.
+We check at the reference's own sample times, with the result interpolated linearly there
+(exact when the result has those samples), so that a decimated golden trace can be held to
+a tight tolerance. fmpy's own function sizes its band from the signal's range instead and
+needs scipy, so it does not fit these explicit tolerances.
+"""
+import json
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from fxsmc.results import traces
+
+
+class InputError(ValueError):
+    """A file that cannot be compared: empty, NaN, time not increasing, headers differ."""
+
+
+@dataclass
+class SignalResult:
+    name: str
+    passed: bool
+    worst: float          # largest distance of the result outside the band (0 if inside)
+    worst_time: float
+    max_abs_dev: float    # largest |result - reference| at the same time
+    max_abs_dev_time: float
+    band: tuple           # (t, lower, upper, y_ref, y) at the reference's times
+
+
+def load(path):
+    try:
+        data = traces.read_csv(path)
+    except (OSError, ValueError) as exc:
+        raise InputError(str(exc)) from None
+    names = list(data)
+    t = data[names[0]]
+    if len(t) < 2:
+        raise InputError(f"{path}: fewer than two rows")
+    for n in names:
+        if not np.all(np.isfinite(data[n])):
+            i = int(np.flatnonzero(~np.isfinite(data[n]))[0])
+            raise InputError(f"{path}: column {n!r} is not finite at row {i + 2}")
+    if np.any(np.diff(t) <= 0):
+        i = int(np.flatnonzero(np.diff(t) <= 0)[0])
+        raise InputError(f"{path}: time is not increasing at row {i + 3} (t = {t[i + 1]!r})")
+    return names[0], data
+
+
+def tube(t_ref, y_ref, time_tol):
+    """Lower and upper envelope of the (piecewise linear) reference over t ± time_tol."""
+    if time_tol <= 0:
+        return y_ref.copy(), y_ref.copy()
+    lo_t, hi_t = t_ref - time_tol, t_ref + time_tol
+    ends = np.stack([np.interp(lo_t, t_ref, y_ref), np.interp(hi_t, t_ref, y_ref), y_ref])
+    lower, upper = ends.min(axis=0), ends.max(axis=0)
+    first = np.searchsorted(t_ref, lo_t, side="left")
+    last = np.searchsorted(t_ref, hi_t, side="right")
+    for i in np.flatnonzero(last - first > 1):       # reference samples inside the window
+        window = y_ref[first[i]:last[i]]
+        lower[i] = min(lower[i], window.min())
+        upper[i] = max(upper[i], window.max())
+    return lower, upper
+
+
+def compare(result_path, reference_path, signals=None, abs_tol=1e-6, rel_tol=1e-4,
+            time_tol=0.0):
+    """[SignalResult] for each signal; InputError on files that cannot be compared."""
+    rt, res = load(result_path)
+    ft, ref = load(reference_path)
+    if signals is None:
+        a, b = set(res) - {rt}, set(ref) - {ft}
+        if a != b:
+            raise InputError(f"headers differ: only in {result_path}: {sorted(a - b)}; "
+                             f"only in {reference_path}: {sorted(b - a)} (or pick --signals)")
+        signals = [n for n in ref if n != ft]
+    for s in signals:
+        for path, data in ((result_path, res), (reference_path, ref)):
+            if s not in data:
+                raise InputError(f"{path}: no column {s!r}")
+    t_res, t_ref = res[rt], ref[ft]
+    inside = (t_ref >= t_res[0]) & (t_ref <= t_res[-1])
+    if not inside.any():
+        raise InputError("the result and the reference share no time range")
+    out = []
+    for s in signals:
+        y_ref = ref[s]
+        lower, upper = tube(t_ref, y_ref, time_tol)
+        tol = abs_tol + rel_tol * np.abs(y_ref)
+        t, y_ref, lower, upper, tol = (x[inside] for x in (t_ref, y_ref, lower, upper, tol))
+        y = np.interp(t, t_res, res[s])
+        lower, upper = lower - tol, upper + tol
+        outside = np.maximum(lower - y, y - upper).clip(min=0.0)
+        i, j = int(np.argmax(outside)), int(np.argmax(np.abs(y - y_ref)))
+        out.append(SignalResult(s, bool(outside[i] == 0.0), float(outside[i]), float(t[i]),
+                                float(abs(y[j] - y_ref[j])), float(t[j]),
+                                (t, lower, upper, y_ref, y)))
+    return out
+
+
+@dataclass(frozen=True)
+class Tolerance:
+    abs: float = 1e-6
+    rel: float = 1e-4
+    time: float = 0.0
+
+
+def load_tolerances(path):
+    """{signal: Tolerance} of a tolerances file (JSON: {"signals": {name: {"abs": X, "rel":
+    Y, "time": T}}, "description": text}, a missing key meaning 0); InputError if it cannot
+    be read or a value is not finite and >= 0."""
+    try:
+        with open(path) as f:
+            doc = json.load(f)
+        signals = doc["signals"]
+        out = {}
+        for name, tol in signals.items():
+            unknown = set(tol) - {"abs", "rel", "time"}
+            if unknown:
+                raise ValueError(f"signal {name!r}: unknown keys {sorted(unknown)}")
+            t = Tolerance(*(float(tol.get(k, 0.0)) for k in ("abs", "rel", "time")))
+            for k, x in zip(("abs", "rel", "time"), (t.abs, t.rel, t.time)):
+                if not (math.isfinite(x) and x >= 0):
+                    raise ValueError(f"signal {name!r}: {k} = {x!r}: must be finite and >= 0")
+            out[name] = t
+    except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
+        raise InputError(f"{path}: not a tolerances file: {exc}") from None
+    if not out:
+        raise InputError(f"{path}: no signal")
+    return out
+
+
+def compare_each(result_path, reference_path, tolerances, signals=None):
+    """compare() with each signal's own Tolerance ({signal: Tolerance}); the signals are
+    `signals` or those of the tolerances."""
+    signals = list(tolerances) if signals is None else signals
+    missing = [s for s in signals if s not in tolerances]
+    if missing:
+        raise InputError(f"no tolerance for {', '.join(missing)} in the tolerances file")
+    out = []
+    for s in signals:
+        t = tolerances[s]
+        out += compare(result_path, reference_path, [s], t.abs, t.rel, t.time)
+    return out
+
+
+def plot_failure(path, r, result_name, reference_name):
+    """Top: reference, tube and result. Bottom: the same relative to the reference, where a
+    thin tube and the result's excursions can be seen."""
+    from fxsmc.results.plots import plt
+    t, lower, upper, y_ref, y = r.band
+    bad = (y < lower) | (y > upper)
+    fig, ax = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    ax[0].fill_between(t, lower, upper, color="C0", alpha=0.25, label="tube")
+    ax[0].plot(t, y_ref, color="C0", lw=1, label=f"reference ({reference_name})")
+    ax[0].plot(t, y, color="C3", lw=1, label=f"result ({result_name})")
+    ax[0].set_ylabel(r.name)
+    ax[0].set_title(f"{r.name}: worst {r.worst:.3g} outside the tube at t = {r.worst_time:g} s")
+    ax[1].fill_between(t, lower - y_ref, upper - y_ref, color="C0", alpha=0.25, label="tube")
+    ax[1].plot(t, y - y_ref, color="C3", lw=1, label="result - reference")
+    ax[1].plot(t[bad], (y - y_ref)[bad], "x", color="C3", ms=3, label="outside the tube")
+    ax[1].set_ylabel(f"{r.name} - reference")
+    ax[1].set_xlabel("time [s]")
+    for a in ax:
+        a.grid(True, alpha=0.3)
+        a.legend(loc="best", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

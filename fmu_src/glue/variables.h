@@ -1,0 +1,60 @@
+/* variables.h: what the FMI glue and every model share about variables, and nothing about
+   FMI: the variable table's types (one row per value reference, generated per model into
+   its variable header from fxsmc.parameters.TABLE and fxsmc.models.interface), the parameter check
+   of a whole table, and how messages show numbers.
+
+   A model's state is a plain struct FxModel (its model.h) whose member `double v[N]` holds
+   every variable by value reference: Reals, Booleans (0/1) and choices (their item value
+   1..N, an FMI 2.0 Integer, an FMI 3.0 Enumeration). The glue reads and writes v by value
+   reference and type; the model reads its parameters and inputs from v and writes its
+   outputs into it. */
+#ifndef FXSMC_VARIABLES_API_H
+#define FXSMC_VARIABLES_API_H
+
+#include <stddef.h>
+
+/* FX_ENUMERATION: a choice (items 1..N), read and set as Integer / Int64. */
+typedef enum { FX_REAL, FX_BOOLEAN, FX_ENUMERATION } FxType;
+typedef enum { FX_PARAMETER, FX_INPUT, FX_OUTPUT, FX_INDEPENDENT } FxCausality;
+typedef enum { FX_FIXED, FX_TUNABLE, FX_CONTINUOUS } FxVariability;
+
+/* fxsmc.parameters.Range: a real interval, unbounded ends flagged off. */
+typedef struct {
+    int has_low;
+    double low;
+    int low_open;
+    int has_high;
+    double high;
+    int high_open;
+    int nonzero;
+} FxRange;
+
+typedef struct {
+    const char *name;
+    FxType type;
+    FxCausality causality;
+    FxVariability variability;
+    double start;              /* Real, Boolean (0/1) and Enumeration start value */
+    FxRange range;             /* Real parameters; Enumerations: [1, N] */
+    const char *valid;         /* Parameter.valid, for messages: "in (0, 1)" */
+} FxVariable;
+
+#define FX_MESSAGE_SIZE 2048
+
+/* Range.contains. */
+int fx_range_contains(const FxRange *r, double x);
+
+/* Face.table_values: every parameter of the table (n rows, values v by value reference)
+   against its valid range, a choice also a whole number; all problems in one message, in
+   table order ("invalid parameter: sigma = 1.5: must be in (0, 1); ..."). 0 or -1. */
+int fx_check_parameters(const FxVariable *table, unsigned n, const double *v, char *msg,
+                        size_t size);
+
+/* Append a formatted text to the message msg (of size bytes). */
+void fx_append(char *msg, size_t size, const char *fmt, ...);
+
+/* x for a message: "1.5", "0", "1e-05", "0.30000000000000004", "inf", "nan" (%.15g, or
+   %.17g where that would not read back as x). */
+void fx_format_number(char *buf, size_t size, double x);
+
+#endif
