@@ -3,7 +3,7 @@
 
 #include <math.h>
 
-/* libm as CPython calls it (math.sin, math.cos): see fmu_src/glue/model.c. */
+/* libm as CPython calls it (math.sin, math.cos): see fmu_src/controller/model.c. */
 static double (*volatile const libm_sin)(double) = sin;
 static double (*volatile const libm_cos)(double) = cos;
 

@@ -6,7 +6,6 @@
 
 const FxVariable fx_variables[FX_N_VARIABLES] = FX_VARIABLE_TABLE;
 
-
 /* Reference.publish: the outputs at time t. Valid parameters can still overflow them
    (ref_amplitude = ref_frequency = 1e200): a host never gets a non-finite output from a
    call that succeeded. 0 or -1. */

@@ -3,7 +3,7 @@
 
 #include <math.h>
 
-/* libm as CPython calls it (math.sin, math.cos, float ** float): see fmu_src/glue/model.c. */
+/* libm as CPython calls it (math.sin, math.cos, float ** float): see fmu_src/controller/model.c. */
 static double (*volatile const libm_sin)(double) = sin;
 static double (*volatile const libm_cos)(double) = cos;
 static double (*volatile const libm_pow)(double, double) = pow;
