@@ -1,6 +1,12 @@
 import pytest
 
 
+def fmu_key(model, kind):
+    """The key of a model's FMU of one kind in what fxsmc.fmi.build returns (its file's
+    stem), so that no test spells an FMU file name (fxsmc.models.Model.fmu_file does)."""
+    return model.fmu_file(kind)[:-len(".fmu")]
+
+
 @pytest.fixture(scope="session")
 def fmus(tmp_path_factory):
     """The pythonfmu FMUs and ClosedLoop.ssp, built once per test session into a temporary

@@ -6,15 +6,17 @@ import pytest
 from fmpy.cross_check.validate_vendor_repo import validate_repo
 from fmpy.validation import validate_fmu
 
+from conftest import fmu_key
+from fxsmc import models, scenarios
 from fxsmc.fmi import crosscheck
-from fxsmc import scenarios
 from fxsmc.engines import inprocess as simulate
 from fxsmc.results import traces
 
 
-@pytest.mark.parametrize("fmu", ["FixedTimeSMC-native", "FixedTimeSMC"])
-def test_submission_passes_fmpys_checker(fmus, tmp_path, fmu):
-    folder = crosscheck.export(tmp_path, fmus[fmu], log=lambda s: None)
+@pytest.mark.parametrize("kind", ["native", "python"])
+def test_submission_passes_fmpys_checker(fmus, tmp_path, kind):
+    folder = crosscheck.export(tmp_path, fmus[fmu_key(models.CONTROLLER, kind)],
+                               log=lambda s: None)
     assert folder == tmp_path / "fmus/2.0/cs/linux64/fxsmc/0.1.0/FixedTimeSMC"
     assert validate_repo(str(tmp_path)) == (1, 0, [])
     fmu = folder / "FixedTimeSMC.fmu"
@@ -32,7 +34,8 @@ def test_submission_passes_fmpys_checker(fmus, tmp_path, fmu):
 
 
 def test_checker_catches_a_wrong_column(fmus, tmp_path):
-    folder = crosscheck.export(tmp_path, fmus["FixedTimeSMC-native"], log=lambda s: None)
+    folder = crosscheck.export(tmp_path, fmus[fmu_key(models.CONTROLLER, "native")],
+                               log=lambda s: None)
     ref = folder / "FixedTimeSMC_ref.csv"
     ref.write_text(ref.read_text().replace("time,u,", "time,torque,", 1))
     _, _, problems = validate_repo(str(tmp_path))

@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 from fmpy.validation import validate_fmu
 
-from fxsmc import models
-from fxsmc import engines, parameters, scenarios
+from conftest import fmu_key
+from fxsmc import engines, models, parameters, scenarios
 from fxsmc.fmi import build as fmubuild
 from fxsmc.results import metrics
 from fxsmc.engines import inprocess as simulate
@@ -271,10 +271,10 @@ def test_measurement_noise_and_disturbance_scale_are_the_same_in_both_engines(fm
         "example1-case1", stop=1.0))["d"], rtol=0, atol=1e-15)
 
 
-FMU_ROWS = {"FixedTimeSMC": models.CONTROLLER.rows,
-            "FixedTimeSMC-native": models.CONTROLLER.rows,
-            "FixedTimeSMC-fmi3": models.CONTROLLER.rows, "Manipulator": models.MANIPULATOR.rows,
-            "Reference": models.REFERENCE.rows}
+FMU_ROWS = {**{fmu_key(models.CONTROLLER, kind): models.CONTROLLER.rows
+               for kind in models.KINDS},
+            fmu_key(models.MANIPULATOR, "python"): models.MANIPULATOR.rows,
+            fmu_key(models.REFERENCE, "python"): models.REFERENCE.rows}
 
 
 @pytest.mark.parametrize("name", list(FMU_ROWS))

@@ -19,6 +19,7 @@ from fmpy.fmi2 import FMU2Slave, defaultCallbacks, fmi2CallbackFunctions, fmi2Ca
 from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
+from conftest import fmu_key
 from fxsmc.fmi import model_description as descriptions
 from fxsmc.fmi import host as c_host
 from fxsmc.fmi import platforms
@@ -35,7 +36,7 @@ from fxsmc.paper.sampled import SampledController
 HERE = Path(__file__).parent
 INPUTS = ["q", "qd", "q_ref", "qd_ref", "qdd_ref", "f", "u_applied"]
 OUTPUTS = ["u", "S", "e1", "e2", "d_hat"]
-FMI2, FMI3 = "FixedTimeSMC-native", "FixedTimeSMC-fmi3"
+FMI2, FMI3 = fmu_key(models.CONTROLLER, "native"), fmu_key(models.CONTROLLER, "fmi3")
 
 
 @pytest.fixture(scope="session")

@@ -12,14 +12,15 @@ import numpy as np
 import pytest
 from fmpy.validation import validate_fmu
 
+from conftest import fmu_key
 from fxsmc import models
 from fxsmc.fmi import native
 from fxsmc import parameters, scenarios
 from fxsmc.paper import plant
 from fxsmc.engines.fmpy_master import FmuError, Unit
 
-PLANT_FMUS = {"python": "Manipulator", "native": "Manipulator-native", "fmi3": "Manipulator-fmi3"}
-REFERENCE_FMUS = {"python": "Reference", "native": "Reference-native", "fmi3": "Reference-fmi3"}
+PLANT_FMUS = {kind: fmu_key(models.MANIPULATOR, kind) for kind in models.KINDS}
+REFERENCE_FMUS = {kind: fmu_key(models.REFERENCE, kind) for kind in models.KINDS}
 PLANT_OUT = [s.name for s in models.MANIPULATOR.outputs]
 REFERENCE_OUT = [s.name for s in models.REFERENCE.outputs]
 

@@ -50,8 +50,7 @@ def test_package_contents_and_loop(fmus):
     system = ssp.load(fmus["ClosedLoop"])
     assert set(system.components) == {"reference", "controller", "plant"}
     assert {c.name: c.fmu.name for c in system.components.values()} == {
-        "controller": "FixedTimeSMC-native.fmu", "plant": "Manipulator-native.fmu",
-        "reference": "Reference-native.fmu"}
+        c: m.fmu_file("native") for c, m in ssp.COMPONENTS.items()}
     assert (("plant", "u_applied"), ("controller", "u_applied")) in system.connections
     assert len(system.connections) == 8
     assert (system.start, system.stop, system.step) == (0.0, 10.0, 1e-3)
@@ -88,7 +87,8 @@ CASES = [
     (dict(edit_ssd=lambda s: s[:200]), "SystemStructure.ssd: malformed SSD"),
     (dict(edit_ssd=lambda s: s.replace('endConnector="u_applied"', 'endConnector="u_app"')),
      "ssd:Connection plant.u_applied -> controller.u_app: controller has no input 'u_app'"),
-    (dict(edit_ssd=lambda s: s.replace("resources/Reference-native.fmu", "resources/Nope.fmu")),
+    (dict(edit_ssd=lambda s: s.replace(
+        f"resources/{models.REFERENCE.fmu_file('native')}", "resources/Nope.fmu")),
      "ssd:Component 'reference': no file resources/Nope.fmu"),
     (dict(edit_ssv=lambda s: s.replace('name="lambda1"', 'name="lambda9"')),
      "example1-case1.controller.ssv: ssv:Parameter 'lambda9': component 'controller' has "
@@ -226,8 +226,8 @@ def test_no_fmu_of_the_default_ssp_needs_python(fmus, tmp_path):
             imports = set(re.findall(r"(?:NEEDED|DLL Name:)\s+(\S+)", dump))
             assert imports and imports <= {"libc.so.6", "libm.so.6", "KERNEL32.dll",
                                            "msvcrt.dll"}, (lib, imports)
-    for python_fmu in ("FixedTimeSMC.fmu", "Manipulator.fmu", "Reference.fmu"):
-        assert ssp.needs_python(system.root / "resources" / python_fmu)
+    for model in models.MODELS:
+        assert ssp.needs_python(system.root / "resources" / model.fmu_file("python"))
 
 
 @pytest.mark.parametrize("engine, order", [("fmpy", "gauss-seidel"), ("fmpy", "jacobi"),
