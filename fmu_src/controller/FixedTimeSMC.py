@@ -1,5 +1,6 @@
 """FixedTimeSMC: the fixed-time sliding-mode controller with its disturbance observer as an
-FMI 2.0 co-simulation unit. Declares its variables and delegates to fxsmc.paper.sampled."""
+FMI 2.0 co-simulation unit: its variables come from its descriptor, its work from
+fxsmc.paper.sampled."""
 from fxsmc.fmi.face import Face as Fmi2Slave      # the name pythonfmu's loader looks for
 from fxsmc.models import CONTROLLER
 from fxsmc.paper.sampled import SampledController

@@ -1,5 +1,5 @@
 """Manipulator: the paper's single-link manipulator m q'' + b q' + n sin q = u + d as an
-FMI 2.0 co-simulation unit. Declares its variables and delegates to fxsmc.paper.plant."""
+FMI 2.0 co-simulation unit: its variables come from its descriptor, its work from fxsmc.paper.plant."""
 from fxsmc.fmi.face import Face as Fmi2Slave      # the name pythonfmu's loader looks for
 from fxsmc.models import MANIPULATOR
 from fxsmc.paper.plant import manipulator, sensor
@@ -7,10 +7,7 @@ from fxsmc.paper.plant import manipulator, sensor
 
 class Manipulator(Fmi2Slave):
     descriptor = MANIPULATOR    # its outputs are calculated when initialization ends
-
-    def __init__(self, **kwargs):
-        super().__init__(**kwargs)
-        self.model = None
+    model = None                # made when initialization ends
 
     def exit_initialization_mode(self):
         values = self.table_values(MANIPULATOR.rows)

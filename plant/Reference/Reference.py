@@ -1,5 +1,5 @@
 """Reference: the reference trajectory q_r(t) and its derivatives as an FMI 2.0
-co-simulation unit. Declares its variables and delegates to fxsmc.paper.plant."""
+co-simulation unit: its variables come from its descriptor, its work from fxsmc.paper.plant."""
 from fxsmc.fmi.face import Face as Fmi2Slave      # the name pythonfmu's loader looks for
 from fxsmc.models import REFERENCE
 from fxsmc.paper.plant import reference
@@ -7,10 +7,7 @@ from fxsmc.paper.plant import reference
 
 class Reference(Fmi2Slave):
     descriptor = REFERENCE      # its outputs are calculated when initialization ends
-
-    def __init__(self, **kwargs):
-        super().__init__(**kwargs)
-        self.model = None
+    model = None                # made when initialization ends
 
     def exit_initialization_mode(self):
         self.model = reference(self.table_values(REFERENCE.rows))
