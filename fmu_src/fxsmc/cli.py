@@ -5,7 +5,7 @@ import os
 import sys
 
 from fxsmc.paper import bounds
-from fxsmc import engines, parameters, scenarios
+from fxsmc import engines, extras, parameters, scenarios
 from fxsmc.parameters import ParameterError
 from fxsmc.paper.sampled import check_parameters
 from fxsmc.engines.inprocess import SimulationError
@@ -14,6 +14,16 @@ from fxsmc.fmi.ssp import SspError
 
 class UsageError(Exception):
     """Bad input from the user: one line on stderr, exit 2."""
+
+
+# The optional modules (fxsmc.extras) each command needs, checked before any work: without
+# them it ends in one line naming the extra, not after minutes of runs.
+NEEDS = {"sweep": ("distributed", "matplotlib"), "study": ("distributed", "matplotlib"),
+         "tune": ("distributed", "cma", "matplotlib"), "reproduce": ("matplotlib",)}
+
+
+def _stderr(line):
+    print(line, file=sys.stderr)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -95,9 +105,9 @@ def cmd_simulate(args):
         title += (f", {order}, {args.controller_fmu or 'native'} controller FMU, "
                   f"{args.plant_fmu or 'native'} plant FMUs")
     title += ")"
-    m = results.write(args.out, trace, values, title)
+    m, written = results.write(args.out, trace, values, title, log=_stderr)
     print(f"{label}: IAE {m['IAE']:.4f}  ISE {m['ISE']:.4f}  peak |u| "
-          f"{m['peak_u']:.2f}  -> {args.out}/trace.csv, metrics.json, plot.png")
+          f"{m['peak_u']:.2f}  -> {args.out}/{', '.join(written)}")
 
 
 def cmd_scenarios(args):
@@ -185,8 +195,7 @@ def cmd_validate(args):
                                     t.time)
     except validate.InputError as exc:
         raise UsageError(str(exc)) from None
-    plots = args.plots or os.path.dirname(os.path.abspath(args.result))
-    stem = os.path.splitext(os.path.basename(args.result))[0]
+    can_plot = all(r.passed for r in rows) or _can_plot("a failing signal's tube plot")
     if tolerances:
         print(f"{args.result} against {args.reference}: tolerances of {args.tolerances}")
     else:
@@ -200,16 +209,36 @@ def cmd_validate(args):
             tol = tolerances[r.name]
             line += f" (abs {tol.abs:g}, rel {tol.rel:g}, time {tol.time:g} s)"
         if not r.passed:
-            os.makedirs(plots, exist_ok=True)
-            png = os.path.join(plots, f"{stem}_{r.name}_tube.png")
-            validate.plot_failure(png, r, os.path.basename(args.result),
-                                  os.path.basename(args.reference))
-            line += f"; {r.worst:.3g} outside the tube at t = {r.worst_time:g} s -> {png}"
+            line += f"; {r.worst:.3g} outside the tube at t = {r.worst_time:g} s"
+            line += f" -> {_tube_plot(args, r)}" if can_plot else ""
         print(line)
     failed = [r.name for r in rows if not r.passed]
     # Not "N passed, N failed": a CI reading closing lines must not take it for a test run.
     print(f"signals: {len(rows) - len(failed)} within tolerance, {len(failed)} outside")
     return 1 if failed else 0
+
+
+def _can_plot(what):
+    """Whether matplotlib (the 'plots' extra) is installed; if not, one line on stderr says
+    what is left out, and the command goes on: its verdict needs no figure."""
+    from fxsmc.results import plots
+    try:
+        plots.pyplot(what)
+    except extras.MissingExtra as exc:
+        _stderr(f"fxsmc: {exc}")
+        return False
+    return True
+
+
+def _tube_plot(args, r):
+    """Draw a failing signal's tube into --plots (default: RESULT's folder); its path."""
+    from fxsmc.results import validate
+    folder = args.plots or os.path.dirname(os.path.abspath(args.result))
+    stem = os.path.splitext(os.path.basename(args.result))[0]
+    os.makedirs(folder, exist_ok=True)
+    png = os.path.join(folder, f"{stem}_{r.name}_tube.png")
+    validate.plot_failure(png, r, os.path.basename(args.result), os.path.basename(args.reference))
+    return png
 
 
 def cmd_crosscheck(args):
@@ -347,6 +376,7 @@ def cmd_bench(args):
         return
     if args.campaign:
         from fxsmc.campaigns import campaign
+        extras.require("distributed", "bench --campaign")
         result = campaign.scale_benchmark(args.runs, args.scenario,
                                           log=lambda s: print(s, file=sys.stderr))
         for k, v in result.items():
@@ -570,11 +600,15 @@ def main(argv=None):
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
+        extras.require_all(NEEDS.get(args.command, ()), args.command)
         code = args.func(args)
     except (UsageError, ParameterError, SspError) as exc:
         print(f"fxsmc: error: {exc}", file=sys.stderr)
         return 2
     except (SimulationError, ArithmeticError) as exc:   # diverged, overflowed, FMU error
+        print(f"fxsmc: {exc}", file=sys.stderr)
+        return 1
+    except extras.MissingExtra as exc:      # "fxsmc sweep needs distributed: pip install ..."
         print(f"fxsmc: {exc}", file=sys.stderr)
         return 1
     except BrokenPipeError:                 # `fxsmc scenarios --show X | head`

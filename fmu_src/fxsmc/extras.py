@@ -12,12 +12,29 @@ class MissingExtra(ImportError):
     """A command needs an optional package that is not installed."""
 
 
+def _missing(what, modules):
+    """The one line for `what` lacking `modules` (top-level names, keys of EXTRA)."""
+    extras = ",".join(sorted({EXTRA[m] for m in modules}))
+    return MissingExtra(f"{what} needs {', '.join(modules)}: pip install 'fxsmc[{extras}]'")
+
+
 def require(module, what):
-    """Import `module` (a key of EXTRA) for `what` (e.g. "fxsmc sweep"), or raise MissingExtra
-    naming the extra that installs it."""
+    """Import `module` (a key of EXTRA, or a submodule of one) for `what` (e.g. "fxsmc
+    sweep"), or raise MissingExtra naming the extra that installs it."""
     try:
         return importlib.import_module(module)
     except ImportError:
-        extra = EXTRA[module.split(".")[0]]
-        raise MissingExtra(f"{what} needs {module.split('.')[0]}: pip install "
-                           f"'fxsmc[{extra}]'") from None
+        raise _missing(what, [module.split(".")[0]]) from None
+
+
+def require_all(modules, what):
+    """require() each of `modules` before any work, so that a command lacking two extras
+    names both in its one line rather than one per attempt."""
+    missing = []
+    for module in modules:
+        try:
+            require(module, what)
+        except MissingExtra:
+            missing.append(module.split(".")[0])
+    if missing:
+        raise _missing(what, missing)

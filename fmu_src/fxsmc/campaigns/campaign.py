@@ -25,7 +25,7 @@ import time
 from dataclasses import dataclass
 
 from fxsmc.results import metrics
-from fxsmc import parameters, scenarios
+from fxsmc import extras, parameters, scenarios
 from fxsmc.paper.sampled import check_parameters
 
 METRIC_COLUMNS = ["IAE", "ISE", "peak_u", "u_total_variation", "d_error_rms"] + [
@@ -298,9 +298,13 @@ def evaluate(client, scenario, fixed, todo, engine, resources, label="runs", log
     futures = [client.submit(run_batch, scenario, fixed, b, engine, *resources,
                              key=f"{label}-{b[0][0]}-{len(b)}", pure=False, retries=2)
                for b in batches]
-    from distributed import as_completed
-    for fut in as_completed(futures):
+    for fut in _distributed().as_completed(futures):
         yield from fut.result()
+
+
+def _distributed():
+    """Dask's distributed (the 'campaigns' extra), imported when a campaign starts."""
+    return extras.require("distributed", "a Dask campaign")
 
 
 # The dashboard on a free port: `None` still means the default 8787, which a second cluster
@@ -316,15 +320,16 @@ class _client:
         self.scheduler, self.workers = scheduler, workers
 
     def __enter__(self):
-        from distributed import Client, LocalCluster
+        distributed = _distributed()
         if self.scheduler:
             self.cluster = None
-            self.client = Client(self.scheduler)
+            self.client = distributed.Client(self.scheduler)
         else:
             n = self.workers or os.cpu_count() or 1
-            self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                        dashboard_address=DASHBOARD, silence_logs=40)
-            self.client = Client(self.cluster)
+            self.cluster = distributed.LocalCluster(n_workers=n, threads_per_worker=1,
+                                                    processes=True, dashboard_address=DASHBOARD,
+                                                    silence_logs=40)
+            self.client = distributed.Client(self.cluster)
         return self.client
 
     def __exit__(self, *exc):
@@ -338,7 +343,8 @@ def scale_benchmark(n_runs=20, scenario="example1-case1", log=print, native_runs
     in-process engine), the fmpy engine on 2 workers, and the native engine on 2 workers in
     batched tasks as campaigns submit them (native_runs runs, default 20 * n_runs);
     cluster start-up not counted."""
-    from distributed import Client, LocalCluster, wait
+    d = _distributed()
+    Client, LocalCluster, wait = d.Client, d.LocalCluster, d.wait
     from fxsmc.fmi import engine_library as cbuild
     from fxsmc.engines import built_ssp
     plan = [{"q0": -1.0 - 0.01 * i} for i in range(n_runs)]

@@ -13,7 +13,7 @@ import math
 import os
 
 from fxsmc.paper import bounds
-from fxsmc.results import metrics
+from fxsmc.results import metrics, plots
 from fxsmc import scenarios
 from fxsmc.engines import inprocess as simulate
 from fxsmc.campaigns import tune
@@ -233,7 +233,7 @@ def _report(path, facts, checks, names):
 
 
 def figure(path, points, free, held, others):
-    from fxsmc.results.plots import plt
+    plt = plots.pyplot("pareto.png")
     fig, ax = plt.subplots(figsize=(8.5, 5.5))
     ax.plot([p["peak_u"] for p in points], [p["IAE"] for p in points], ".", color="0.8",
             ms=2, label="evaluated settings")

@@ -17,6 +17,7 @@ from collections import defaultdict
 
 from fxsmc.paper import bounds
 from fxsmc.campaigns import campaign
+from fxsmc.results import plots
 from fxsmc import scenarios
 from fxsmc.paper.plant import Disturbance
 
@@ -54,7 +55,7 @@ def _ok(rows):
 def summary(out, rows, varies, title="sweep", engine=None):
     """DIR/summary.md and DIR/metrics.png: counts, failures, metric ranges per value, and
     the engine that ran the campaign."""
-    from fxsmc.results.plots import plt
+    plt = plots.pyplot("metrics.png")
     ok = _ok(rows)
     lines = [f"# {title}\n", f"{len(rows)} runs: {len(ok)} ok, {len(rows) - len(ok)} failed.\n"]
     if engine:
@@ -118,7 +119,7 @@ def run_study(name, out, workers=None, scheduler=None, engine=None, resume=False
 
 
 def fixed_time_figure(out, rows):
-    from fxsmc.results.plots import plt
+    plt = plots.pyplot("a study's figures")
     base = scenarios.values("example1-case1")
     bnds = {b.name: b for b in bounds.compute(base, Disturbance("example1").bound())}
     fig, ax = plt.subplots(1, 3, figsize=(13, 4), sharey=True)
@@ -163,7 +164,7 @@ def fixed_time_figure(out, rows):
 
 
 def robustness_figure(out, rows):
-    from fxsmc.results.plots import plt
+    plt = plots.pyplot("a study's figures")
     laws = ("proposed", "li", "liu")
     steps = sorted({_num(r["step"]) for r in rows})
     facts = {}
@@ -200,7 +201,7 @@ def robustness_figure(out, rows):
 def tradeoff_figure(out, rows):
     from fxsmc.results import metrics as metrics_module
     from fxsmc.engines import inprocess as simulate
-    from fxsmc.results.plots import plt
+    plt = plots.pyplot("a study's figures")
     ok = _ok(rows)
     held = []
     for r in ok:
@@ -395,7 +396,7 @@ def noise_figure(out, grid, cells, facts):
     """DIR/noise.png: TV(u) against IAE per law (columns) and period (rows) at the target
     noise level, each design a point; the paper's observer with and without noise marked,
     and the targets' lines where they apply (1 ms)."""
-    from fxsmc.results.plots import plt
+    plt = plots.pyplot("a study's figures")
     sq = facts["target"]["noise_q"]
     laws, steps = grid["laws"], grid["steps"]
     fig, ax = plt.subplots(len(steps), len(laws), figsize=(4.3 * len(laws), 3.4 * len(steps)),

@@ -30,7 +30,7 @@ from dataclasses import asdict, dataclass, field
 from fxsmc.paper import bounds
 from fxsmc.campaigns import campaign
 from fxsmc.results import metrics
-from fxsmc import parameters, scenarios
+from fxsmc import extras, parameters, scenarios
 
 # The search when no --vary is given: the proposed law's gains (3.24)/(3.25).
 DEFAULT_RANGES = {"lambda1": (0.1, 100.0), "lambda2": (0.1, 100.0), "sigma": (0.01, 0.99),
@@ -193,7 +193,7 @@ def fitness(problem, row):
 
 # -- the search -------------------------------------------------------------------------------
 def _optimizer(problem):
-    import cma
+    cma = extras.require("cma", "the tune's CMA-ES")
     opts = {"bounds": [0.0, 1.0], "seed": problem.seed + 1, "verbose": -9,
             # run to the budget: no stop on small steps or flat fitness
             "tolx": 0, "tolfun": 0, "tolfunhist": 0, "tolflatfitness": 10 ** 9,

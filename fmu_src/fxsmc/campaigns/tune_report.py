@@ -10,6 +10,7 @@ import os
 from fxsmc.paper import bounds
 from fxsmc.fmi import ssp
 from fxsmc.campaigns import tune
+from fxsmc.results import plots
 
 SET_NAME = "best"
 
@@ -51,7 +52,7 @@ def theorem_lines(values):
 
 
 def convergence_figure(path, problem, rows):
-    from fxsmc.results.plots import plt
+    plt = plots.pyplot("convergence.png")
     col = tune.OBJECTIVES[problem.objective]
     fig, ax = plt.subplots(figsize=(8, 4.5))
     ok = [(i, tune._num(r[col])) for i, r in enumerate(rows) if tune.fitness(problem, r)[1]]

@@ -1,12 +1,24 @@
-"""Figures of closed-loop traces (matplotlib, drawn off-screen to PNG)."""
-import matplotlib
+"""Figures of closed-loop traces (matplotlib, drawn off-screen to PNG). matplotlib is the
+'plots' extra: imported on the first figure, not with the package, so the commands that
+draw nothing run without it and start faster."""
+from fxsmc import extras
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+_pyplot = None
+
+
+def pyplot(what="a figure"):
+    """matplotlib.pyplot on the Agg backend (PNG files, no display needed), or MissingExtra
+    saying that `what` needs the 'plots' extra."""
+    global _pyplot
+    if _pyplot is None:
+        extras.require("matplotlib", what).use("Agg")
+        _pyplot = extras.require("matplotlib.pyplot", what)
+    return _pyplot
 
 
 def trace_figure(path, trace, title=""):
     """e1 and e2, S, u, d against d_hat: what the paper's figures 1-2 show."""
+    plt = pyplot()
     t = trace["time"]
     fig, ax = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
     ax[0].plot(t, trace["e1"], label="e1 = q - q_r [rad]")
@@ -28,6 +40,7 @@ def trace_figure(path, trace, title=""):
 
 def comparison_figure(path, runs, signals, title="", xlim=None):
     """runs: {label: trace}; one panel per signal, every run on each panel."""
+    plt = pyplot()
     fig, ax = plt.subplots(len(signals), 1, figsize=(8, 2.3 * len(signals) + 0.6), sharex=True,
                            squeeze=False)
     ax = ax[:, 0]

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fxsmc.results import traces
+from fxsmc.results import plots, traces
 
 
 class InputError(ValueError):
@@ -152,7 +152,7 @@ def compare_each(result_path, reference_path, tolerances, signals=None):
 def plot_failure(path, r, result_name, reference_name):
     """Top: reference, tube and result. Bottom: the same relative to the reference, where a
     thin tube and the result's excursions can be seen."""
-    from fxsmc.results.plots import plt
+    plt = plots.pyplot("the tube plot")
     t, lower, upper, y_ref, y = r.band
     bad = (y < lower) | (y > upper)
     fig, ax = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
