@@ -1,4 +1,98 @@
+import os
+import subprocess
+
 import pytest
+
+# The marks (registered in pyproject.toml, --strict-markers). `slow`: the test builds FMUs or
+# C, runs an FMU engine, a Dask cluster or an external program; `python -m pytest -m "not
+# slow"` is the quick run of the unit tests. A test that needs a tool beyond gcc carries the
+# tool's mark too, so that a machine without it can leave those out (-m "not wine"); a tool
+# mark implies `slow`. Two guards keep the marks true: a test that starts an external
+# program must be slow (and carry the program's mark when it has one), and require_tool(name)
+# fails a test that lacks the tool's mark.
+TOOL_MARKS = ("cross", "wine", "qemu", "valgrind", "sanitizers", "cmake", "omsimulator",
+              "libcosim")
+
+# Fixtures whose setup builds or starts something: a test using one (directly or through
+# another fixture) is slow, with the marks listed. fmus: the FMUs and SSP (this file, and
+# test_platforms.py's native FMUs for every platform); native_fmus, host: test_native.py;
+# lib: the native engine's library (test_native_plant.py); scheduler: a Dask LocalCluster
+# (test_tune.py); all_sources: the fuzzers' FMU sources (test_fuzz.py); hosts: the C host
+# per platform (test_platforms.py); oms: OMSimulator (test_omsimulator.py).
+SLOW_FIXTURES = {"fmus": (), "native_fmus": (), "host": (), "lib": (), "scheduler": (),
+                 "all_sources": ("sanitizers",), "hosts": (), "oms": ("omsimulator",)}
+
+# The C toolchain every build uses (gcc and its binutils): slow, no mark of its own, since
+# the FMUs' build needs it and so every slow test does.
+TOOLCHAIN = ("gcc", "cc", "clang", "nm", "objdump", "ldd", "ld", "as", "make")
+
+
+def tool_mark(executable, args=()):
+    """(whether `executable`, a name or path, is an external program of the tests; the mark
+    a test running it with `args` must carry, or None)."""
+    name = os.path.basename(str(executable))
+    if name.startswith(("x86_64-w64-mingw32-", "aarch64-linux-gnu-")):
+        return True, "cross"
+    if name.startswith("wine") or name.startswith("qemu-"):
+        return True, name[:4]
+    if name in ("valgrind", "cmake", "OMSimulator"):
+        return True, name.lower()
+    if name in TOOLCHAIN:
+        return True, "sanitizers" if any("-fsanitize" in str(a) for a in args) else None
+    return False, None
+
+
+def pytest_collection_modifyitems(items):
+    for item in items:
+        for fixture in set(SLOW_FIXTURES) & set(item.fixturenames):
+            item.add_marker(pytest.mark.slow)
+            for mark in SLOW_FIXTURES[fixture]:
+                item.add_marker(getattr(pytest.mark, mark))
+        if any(item.get_closest_marker(m) for m in TOOL_MARKS):
+            item.add_marker(pytest.mark.slow)
+
+
+_running = {}           # "item": the test being set up, run or torn down
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_protocol(item, nextitem):
+    _running["item"] = item
+    yield
+    _running.pop("item", None)
+
+
+def _check_marks(program, args=(), needed=True):
+    """Fail the running test if it runs `program` without being slow, or without the
+    program's mark: `-m "not slow"` must start no external program, and `-m "not wine"` no
+    wine. needed=False: the test may use the program if it is there (a build uses every
+    cross compiler it finds, and needs none), so only `slow` is asked of it."""
+    external, mark = tool_mark(program, args)
+    item = _running.get("item")
+    if not external or item is None:
+        return
+    if mark == "cross" and not needed:
+        mark = None
+    for needed in ("slow", mark):
+        if needed and item.get_closest_marker(needed) is None:
+            pytest.fail(f"{item.nodeid} runs {os.path.basename(str(program))} but is not "
+                        f"marked {needed!r} (see tests/conftest.py)", pytrace=False)
+
+
+@pytest.fixture(autouse=True)
+def _programs_carry_their_marks(monkeypatch):
+    """Every program a test starts from this process (subprocess, os.posix_spawn aside) is
+    checked against the test's marks (_check_marks)."""
+    execute = subprocess.Popen._execute_child
+
+    def checked(self, args, executable, *rest):
+        argv = [args] if isinstance(args, (str, bytes, os.PathLike)) else list(args)
+        program = executable or argv[0]
+        if isinstance(program, str) and " " in program:      # shell=True: its first word
+            program = program.split()[0]
+        _check_marks(program, argv, needed=False)
+        return execute(self, args, executable, *rest)
+    monkeypatch.setattr(subprocess.Popen, "_execute_child", checked)
 
 
 @pytest.fixture(scope="session")
@@ -14,9 +108,10 @@ def require_tool(name, path=None, find=None):
     """The path of an external tool: `path` if the caller resolved it, else what `find()`
     returns (its exception says what is missing), else found on PATH. Missing: the test is
     skipped with the reason, except under CI=true, where it fails, so that tests needing a
-    tool cannot silently stop running in CI (.ci/run installs them)."""
-    import os
+    tool cannot silently stop running in CI (.ci/run installs them). The calling test must
+    be slow and carry the tool's mark (tool_mark)."""
     import shutil
+    _check_marks(name)
     reason = f"{name} not found"
     found = path
     if found is None and find is not None:

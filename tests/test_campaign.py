@@ -59,6 +59,7 @@ def read(path):
         return list(csv.DictReader(fh))
 
 
+@pytest.mark.slow  # a Dask LocalCluster
 def test_dask_gives_the_serial_rows_and_resume_skips_done_runs(tmp_path):
     varies = [campaign.parse_vary(v) for v in VARIES]
     rows = campaign.execute(tmp_path, "example1-case1", varies, FIXED, workers=2)
@@ -79,6 +80,7 @@ def test_dask_gives_the_serial_rows_and_resume_skips_done_runs(tmp_path):
     assert len(rows) == 8 and len({r["run"] for r in rows}) == 8   # nothing repeated
 
 
+@pytest.mark.slow  # a Dask LocalCluster
 def test_a_failing_run_is_a_row_not_a_crash(tmp_path):
     varies = [campaign.parse_vary("q0=-1,1e4"), campaign.parse_vary("controller=li")]
     rows = campaign.execute(tmp_path, "example1-case1", varies, {"stop": 0.5}, workers=1)
@@ -102,6 +104,7 @@ def test_sweep_cli_errors(tmp_path, capsys, argv, message):
     assert code == 2 and message in err and err.count("\n") == 1
 
 
+@pytest.mark.slow  # a Dask LocalCluster
 def test_sweep_cli_writes_runs_summary_and_plot(tmp_path, capsys):
     out = tmp_path / "o"
     assert main(["sweep", "--scenario", "example1-case1", "--vary", "q0=-1,1",
@@ -112,6 +115,7 @@ def test_sweep_cli_writes_runs_summary_and_plot(tmp_path, capsys):
     assert math.isfinite(float(read(out / "runs.csv")[0]["IAE"]))
 
 
+@pytest.mark.slow  # a Dask LocalCluster
 def test_an_existing_scheduler_by_address(tmp_path):
     from distributed import LocalCluster
     with LocalCluster(n_workers=1, threads_per_worker=1, processes=True,

@@ -24,6 +24,9 @@ from fxsmc import models
 from fxsmc.fmi import platforms
 from fxsmc.fmi import native
 
+# Every test compiles and runs the fuzzer under the sanitizers.
+pytestmark = [pytest.mark.slow, pytest.mark.sanitizers]
+
 HERE = Path(__file__).parent
 
 SANITIZE = ["-fsanitize=address,undefined", "-fno-sanitize-recover=all",

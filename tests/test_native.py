@@ -19,6 +19,7 @@ from fmpy.fmi2 import FMU2Slave, defaultCallbacks, fmi2CallbackFunctions, fmi2Ca
 from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
+from conftest import require_tool
 from fxsmc.fmi import model_description as descriptions
 from fxsmc.fmi import host as c_host
 from fxsmc.fmi import platforms
@@ -674,14 +675,15 @@ def test_c_host_timing(native_fmus, host):
     assert 0.0 < median < 2.0
 
 
-@pytest.mark.skipif(shutil.which("valgrind") is None, reason="valgrind not installed")
+@pytest.mark.valgrind
 def test_c_host_under_valgrind_no_error_no_leak(native_fmus, host):
     """Both controller FMUs in one process with the plant and reference FMUs: every error
     path of the host's check mode (bad GUID, NULL pointers, calls in the wrong state, bad
     parameters, NaN inputs, bad steps, corrupt serialized states) and a 200-step closed loop
     with FMU states, the plant's errors and FMU states, under memcheck; the FMI 3.0 plant
     and reference the same way."""
-    run = subprocess.run(["valgrind", "-q", "--error-exitcode=99", "--leak-check=full",
+    valgrind = require_tool("valgrind")
+    run = subprocess.run([valgrind, "-q", "--error-exitcode=99", "--leak-check=full",
                           "--errors-for-leak-kinds=definite,indirect,possible",
                           str(host), "check", str(binary(native_fmus, FMI2)),
                           str(binary(native_fmus, FMI3)), *loop_libs(native_fmus)],
@@ -689,7 +691,7 @@ def test_c_host_under_valgrind_no_error_no_leak(native_fmus, host):
     assert run.returncode == 0, run.stdout + run.stderr
     assert re.search(r"check: \d+ checks, 0 failed", run.stdout)
     assert "ERROR SUMMARY" not in run.stderr or "ERROR SUMMARY: 0" in run.stderr
-    run = subprocess.run(["valgrind", "-q", "--error-exitcode=99", "--leak-check=full",
+    run = subprocess.run([valgrind, "-q", "--error-exitcode=99", "--leak-check=full",
                           "--errors-for-leak-kinds=definite,indirect,possible",
                           str(host), "check", "-", str(binary(native_fmus, FMI3)),
                           *loop_libs(native_fmus, 3)],
@@ -699,6 +701,7 @@ def test_c_host_under_valgrind_no_error_no_leak(native_fmus, host):
 
 
 # -- the sources compile elsewhere ---------------------------------------------------------
+@pytest.mark.cmake
 def test_sources_build_with_fmpy_and_run(native_fmus, tmp_path):
     """Another platform builds the binary from sources/ alone (fmpy's CMake build: the FMI
     2.0 SourceFiles and the FMI 3.0 buildDescription.xml); the rebuilt FMU runs the loop."""

@@ -183,6 +183,7 @@ def test_native_engine_equals_inprocess(lib, scenario, sets):
     assert_same_trace(ne.run(values, out=lib[1]), simulate.run(values))
 
 
+@pytest.mark.slow  # builds the native engine's library
 def test_engine_registered_builds_on_demand():
     values = scenarios.values("example1-case3", stop=0.5)
     assert_same_trace(engines.run(values, "native"), simulate.run(values))
@@ -225,6 +226,7 @@ def test_batch_size_amortises_and_balances():
     assert batch_size("native", 1, 8) == 1
 
 
+@pytest.mark.slow  # the engine's library, a Dask LocalCluster
 def test_campaign_native_batched_equals_inprocess(tmp_path, capsys):
     """Same rows (metrics to the last digit, failures with their reason) whichever engine,
     batched; the summary and the progress name the engine."""

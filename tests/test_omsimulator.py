@@ -64,6 +64,7 @@ def test_every_parameter_set_runs_clean_and_matches_its_golden_trace(oms_runs, t
     assert failures(trace, name, JACOBI, tmp_path) == []
 
 
+@pytest.mark.libcosim
 def test_li_set_runs_lis_law_in_every_engine(fmus, oms_runs, tmp_path):
     """The SSV of example2-li chooses the law by its ssv:Integer in fmpy, libcosim and
     OMSimulator: each trace is Li's golden one (in its master's tolerance) and not the

@@ -29,12 +29,23 @@ NO_PYTHON_ENV = {"PATH": "/usr/bin:/bin", "LC_ALL": "C"}
 # Windows binaries carry mingw-w64's own libm (sin, cos, pow linked statically, not the
 # system's), which rounds a few results one ulp away from glibc's; Linux ones use glibc.
 REL_TOL = 1e-12
+# Every test builds the native FMUs; those for other platforms need their cross compiler
+# and their runner (platform_marks).
+pytestmark = pytest.mark.slow
+
+
+def platform_marks(platform):
+    """The marks of a test on `platform`: its cross compiler and what runs its binaries."""
+    if platform is platforms.NATIVE:
+        return ()
+    runner = {"wine64": pytest.mark.wine, "qemu-aarch64": pytest.mark.qemu}
+    return (pytest.mark.cross, *(runner[r] for r in platform.runner[:1]))
 
 
 def cases():
     """(platform, FMI version) of every binary the FMUs ship."""
-    return [pytest.param(p, v, id=f"{p.folder(v)}-fmi{v}") for p in platforms.PLATFORMS
-            for v in (2, 3) if p.folder(v)]
+    return [pytest.param(p, v, id=f"{p.folder(v)}-fmi{v}", marks=platform_marks(p))
+            for p in platforms.PLATFORMS for v in (2, 3) if p.folder(v)]
 
 
 @pytest.fixture(scope="session")
@@ -121,6 +132,7 @@ def linux_trace(fmus, hosts, tmp_path_factory):
 
 
 # -- the FMUs as files ------------------------------------------------------------------------
+@pytest.mark.cross
 def test_every_platform_binary_is_in_its_fmu(fmus):
     for p in platforms.PLATFORMS:
         compiler(p)
@@ -135,6 +147,7 @@ def test_every_platform_binary_is_in_its_fmu(fmus):
             assert validate_fmu(str(fmus[name])) == [], name
 
 
+@pytest.mark.cross
 def test_windows_dlls_import_only_system_dlls(fmus, hosts):
     """A bare Windows has KERNEL32 and msvcrt (and the ucrt's api-ms-win-crt-*): nothing
     else may be imported, by the DLLs or by the host (libgcc is linked statically)."""
@@ -212,7 +225,8 @@ def test_trace_equals_the_linux_x86_64_trace(fmus, hosts, linux_trace, platform,
         assert differing == 0
 
 
-@pytest.mark.parametrize("platform", [pytest.param(p, id=p.name) for p in platforms.PLATFORMS])
+@pytest.mark.parametrize("platform", [pytest.param(p, id=p.name, marks=platform_marks(p))
+                                      for p in platforms.PLATFORMS])
 def test_host_check_on_each_platform(fmus, hosts, platform, request):
     """The error paths and FMU states of `host check`, both versions in one process where
     the platform has both (FMI 3.0's u equal to FMI 2.0's, bit for bit)."""

@@ -119,6 +119,7 @@ def test_c_refuses_both_designs(native_fmus):
     unit.free()
 
 
+@pytest.mark.slow  # a Dask LocalCluster
 def test_the_noise_studys_smallest_configuration_runs(tmp_path):
     """Two designs x no noise / the target noise, one period, one law, one seed: four runs
     on Dask, no failure, the table, the figure, and Levant's TV(u) well below the paper's

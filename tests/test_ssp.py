@@ -147,6 +147,7 @@ def test_fmpy_engine_matches_golden(fmus, tmp_path, name, controller):
     check(tr, name, tmp_path, GAUSS_SEIDEL)
 
 
+@pytest.mark.libcosim
 @pytest.mark.parametrize("name", list(scenarios.SCENARIOS))
 def test_libcosim_matches_golden_and_our_jacobi_master(fmus, tmp_path, name):
     v = scenarios.values(name)
@@ -162,6 +163,7 @@ def test_libcosim_matches_golden_and_our_jacobi_master(fmus, tmp_path, name):
         np.testing.assert_allclose(lc[c], ours[c], rtol=tol, atol=tol, err_msg=c)
 
 
+@pytest.mark.libcosim
 def test_libcosim_runs_the_pythonfmu_controller_too(fmus):
     v = scenarios.values("example1-case1", stop=2.0)
     a = engines.run(v, "libcosim", order="jacobi", ssp=fmus["ClosedLoop"],
@@ -171,6 +173,7 @@ def test_libcosim_runs_the_pythonfmu_controller_too(fmus):
         np.testing.assert_allclose(a[c], b[c], rtol=1e-12, atol=1e-12, err_msg=c)
 
 
+@pytest.mark.libcosim
 def test_libcosim_without_u_applied_diverges(fmus):
     from fxsmc.engines.inprocess import SimulationError
     with pytest.raises(SimulationError):
@@ -178,6 +181,7 @@ def test_libcosim_without_u_applied_diverges(fmus):
                     wire_u_applied=False, ssp=fmus["ClosedLoop"])
 
 
+@pytest.mark.libcosim
 def test_libcosim_runs_an_unpacked_ssp_given_by_a_relative_path(fmus, tmp_path, monkeypatch):
     shutil.copytree(ssp.folder_of(fmus["ClosedLoop"]), tmp_path / "unpacked")
     monkeypatch.chdir(tmp_path)
@@ -186,6 +190,7 @@ def test_libcosim_runs_an_unpacked_ssp_given_by_a_relative_path(fmus, tmp_path, 
     assert len(tr["time"]) == 101 and np.all(np.isfinite(tr["u"]))
 
 
+@pytest.mark.libcosim
 def test_libcosim_reads_every_parameter_of_the_ssp_as_shipped(fmus):
     """The SSP's own FMUs, as packed: libcosim lists every parameter of every component,
     a choice as an Integer (libcosim 0.10 ignores FMI 2.0 Enumerations: a set choosing Li's
@@ -231,7 +236,8 @@ def test_no_fmu_of_the_default_ssp_needs_python(fmus, tmp_path):
 
 
 @pytest.mark.parametrize("engine, order", [("fmpy", "gauss-seidel"), ("fmpy", "jacobi"),
-                                           ("libcosim", "jacobi")])
+                                           pytest.param("libcosim", "jacobi",
+                                                        marks=pytest.mark.libcosim)])
 def test_plant_fmu_python_and_native_give_the_same_trace(fmus, engine, order):
     """--plant-fmu picks the plant and the reference: the pythonfmu ones and the native ones
     (the SSD's) give the same trace, bit for bit, in our master and in libcosim."""
