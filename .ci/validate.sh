@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Validate the controller FMU in the closed loop against the golden traces, as a user's CI
 # would after changing it (docs/ci-validation.md explains each step). Usage:
-#   .ci/validate.sh [WORKDIR]        (default build/ci; needs fxsmc installed)
+#   .ci/validate.sh [WORKDIR]        (default build/ci; needs fxsmc installed with the
+#                                     libcosim extra: pip install '.[libcosim]')
 # To validate your own FixedTimeSMC.fmu, put it in WORKDIR/ssp/resources/ after step 2.
 set -euo pipefail
 work=${1:-build/ci}

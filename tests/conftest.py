@@ -99,9 +99,9 @@ def _programs_carry_their_marks(monkeypatch):
 def fmus(tmp_path_factory):
     """The pythonfmu FMUs and ClosedLoop.ssp, built once per test session into a temporary
     folder: {"FixedTimeSMC": path, ..., "ClosedLoop": path to the .ssp}."""
-    from fxsmc.fmi import build as fmubuild
+    from fxsmc.fmi import build
     out = tmp_path_factory.mktemp("fmus")
-    return fmubuild.build(out, log=lambda s: None)
+    return build.build(out, log=lambda s: None)
 
 
 def require_tool(name, path=None, find=None):

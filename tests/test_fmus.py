@@ -14,7 +14,7 @@ from fmpy.validation import validate_fmu
 
 from fxsmc import models
 from fxsmc import engines, parameters, scenarios
-from fxsmc.fmi import build as fmubuild
+from fxsmc.fmi import build
 from fxsmc.results import metrics
 from fxsmc.engines import inprocess as simulate
 from fxsmc.engines.fmpy_master import FmuError, Unit, component_parameters
@@ -35,7 +35,7 @@ def test_fmpy_validate_reports_no_problem(fmus, name):
 
 
 def test_build_is_reproducible(fmus, tmp_path):
-    again = fmubuild.build(tmp_path, log=lambda s: None)
+    again = build.build(tmp_path, log=lambda s: None)
     for name in (m.name for m in models.MODELS):
         assert model_description(again[name]) == model_description(fmus[name])
 

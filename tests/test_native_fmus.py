@@ -1,9 +1,10 @@
-"""The native Manipulator and Reference FMUs (FMI 2.0 and 3.0, plant/Manipulator/ and plant/Reference/ run by the
-shared glue fmu_src/glue/): their interface is the pythonfmu faces' (plant/Manipulator/Manipulator.py,
-plant/Reference/Reference.py), and their outputs equal the pythonfmu FMUs' and fxsmc.paper.plant's bit for
-bit, driven alike through fmpy: every scenario, noise, mismatch, actuator limit, every
-disturbance kind, max_step < step, variable steps, d_ext. Errors name the parameter, the
-input or the diverged quantity, with FMI's error status."""
+"""The native Manipulator and Reference FMUs (FMI 2.0 and 3.0, plant/Manipulator/ and
+plant/Reference/ run by the shared glue fmu_src/glue/): their interface is the pythonfmu
+faces' (plant/Manipulator/Manipulator.py, plant/Reference/Reference.py), and their outputs
+equal the pythonfmu FMUs' and fxsmc.paper.plant's bit for bit, driven alike through fmpy:
+every scenario, noise, mismatch, actuator limit, every disturbance kind, max_step < step,
+variable steps, d_ext. Errors name the parameter, the input or the diverged quantity, with
+FMI's error status."""
 import math
 import zipfile
 from xml.etree import ElementTree

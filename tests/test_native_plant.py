@@ -20,9 +20,9 @@ D = ctypes.c_double
 
 @pytest.fixture(scope="module")
 def lib(tmp_path_factory):
-    from fxsmc.fmi import engine_library as cbuild
+    from fxsmc.fmi import engine_library
     out = tmp_path_factory.mktemp("engine")
-    cbuild.build(out, log=lambda s: None)
+    engine_library.build(out, log=lambda s: None)
     return ne.library(out), out
 
 

@@ -1,6 +1,7 @@
 /* closed_loop.h: the whole sampled-data closed loop of fxsmc.engines.inprocess.run in C, one call
-   per run: the controller of fmu_src/glue/model.c (the native FMUs' model code, through
-   its fx_model_* API), the plant and reference of plant/Manipulator/ and plant/Reference/, the measurement noise.
+   per run: the controller of fmu_src/controller/model.c (the native FMUs' model code,
+   through its fx_model_* API), the plant of plant/Manipulator/ and the reference of
+   plant/Reference/, and the measurement noise.
    The engine `--engine native` (fxsmc.engines.native) calls it through ctypes. */
 #ifndef FXSMC_CLOSED_LOOP_H
 #define FXSMC_CLOSED_LOOP_H

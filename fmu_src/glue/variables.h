@@ -1,7 +1,7 @@
 /* variables.h: what the FMI glue and every model share about variables, and nothing about
    FMI: the variable table's types (one row per value reference, generated per model into
-   its variable header from fxsmc.parameters.TABLE and fxsmc.models.interface), the parameter check
-   of a whole table, and how messages show numbers.
+   its variable header from fxsmc.parameters.TABLE and its descriptor in fxsmc.models), the
+   parameter check of a whole table, and how messages show numbers.
 
    A model's state is a plain struct FxModel (its model.h) whose member `double v[N]` holds
    every variable by value reference: Reals, Booleans (0/1) and choices (their item value

@@ -4,7 +4,7 @@
 #include <math.h>
 
 /* libm as CPython calls it (math.sin, cos, log): through read-only volatile pointers, so
-   that no compiler folds or replaces the calls (see fmu_src/glue/model.c). sqrt is
+   that no compiler folds or replaces the calls (see fmu_src/controller/model.c). sqrt is
    correctly rounded everywhere and is called directly. */
 static double (*volatile const libm_sin)(double) = sin;
 static double (*volatile const libm_cos)(double) = cos;

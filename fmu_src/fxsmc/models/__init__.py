@@ -3,9 +3,9 @@
 A `Model` says what an FMU of it declares and where its code is: its name (modelName,
 modelIdentifier and the pythonfmu face's class), its element in the SSP, its parameters
 (the rows of the one table, fxsmc.parameters.TABLE, whose component it owns), its inputs and
-outputs (start value, unit, description), which parameters are tunable, and its folder: the
-model's C (`model.c` over the glue's contract, fmu_src/glue/fmu.h, plus any physics files)
-and its pythonfmu face (`<name>.py`). Both modelDescription writers, the C variable header,
+outputs (start value, unit, description), which parameters are tunable, and its folder:
+the model's C (`model.c` over the glue's contract, fmu_src/glue/model_api.h, plus any
+physics files) and its pythonfmu face (`<name>.py`). Both modelDescription writers, the C variable header,
 the faces, the SSP's components and connectors, the builds, the native engine and the
 parity tests read these records; `fmu_file` is the one place an FMU file is named.
 
