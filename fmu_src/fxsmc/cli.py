@@ -608,7 +608,7 @@ def main(argv=None):
     except (SimulationError, ArithmeticError) as exc:   # diverged, overflowed, FMU error
         print(f"fxsmc: {exc}", file=sys.stderr)
         return 1
-    except extras.MissingExtra as exc:      # "fxsmc sweep needs distributed: pip install ..."
+    except extras.MissingExtra as exc:      # "sweep needs distributed: pip install ..."
         print(f"fxsmc: {exc}", file=sys.stderr)
         return 1
     except BrokenPipeError:                 # `fxsmc scenarios --show X | head`
