@@ -5,7 +5,7 @@ import os
 import pytest
 
 from fxsmc.cli import main
-from fxsmc.engines.inprocess import COLUMNS
+from fxsmc.engines.trace import COLUMNS
 
 BAD = [
     (["simulate", "--scenario", "nope", "--out", "{d}"], "unknown scenario"),

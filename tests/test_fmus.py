@@ -17,7 +17,8 @@ from fxsmc import engines, parameters, scenarios
 from fxsmc.fmi import build as fmubuild
 from fxsmc.results import metrics
 from fxsmc.engines import inprocess as simulate
-from fxsmc.engines.fmpy_master import FmuError, Unit, component_parameters
+from fxsmc.engines.fmpy_master import Unit, component_parameters
+from fxsmc.engines.trace import COLUMNS, FmuError
 from fxsmc.paper.sampled import SampledController
 
 CTRL_INPUTS = ["q", "qd", "q_ref", "qd_ref", "qdd_ref", "f", "u_applied"]
@@ -186,7 +187,7 @@ def test_reset_and_reinitialize_reproduce_the_first_run(fmus):
 def test_fmpy_engine_equals_inprocess(fmus, name):
     v = scenarios.values(name)
     a, b = simulate.run(v), engines.run(v, "fmpy", ssp=fmus["ClosedLoop"], controller_fmu="python")
-    for c in simulate.COLUMNS:
+    for c in COLUMNS:
         np.testing.assert_allclose(b[c], a[c], rtol=1e-12, atol=1e-12, err_msg=c)
 
 
@@ -262,7 +263,7 @@ def test_measurement_noise_and_disturbance_scale_are_the_same_in_both_engines(fm
     v = scenarios.values("example1-case1", noise_q=1e-3, noise_qd=1e-2, noise_seed=7.0,
                          d_scale=1.5, stop=1.0)
     a, b = simulate.run(v), engines.run(v, "fmpy", ssp=fmus["ClosedLoop"], controller_fmu="python")
-    for c in simulate.COLUMNS:
+    for c in COLUMNS:
         np.testing.assert_allclose(b[c], a[c], rtol=1e-12, atol=1e-12, err_msg=c)
     clean = simulate.run(scenarios.values("example1-case1", d_scale=1.5, stop=1.0))
     noise = a["q"] - clean["q"]

@@ -10,9 +10,10 @@ import pytest
 from fxsmc.results import golden, traces
 from fxsmc import scenarios
 from fxsmc.engines import inprocess as simulate
+from fxsmc.engines.trace import COLUMNS
 
 REF = os.path.join(os.path.dirname(__file__), "reference")
-SIGNALS = [c for c in simulate.COLUMNS if c != "time"]
+SIGNALS = [c for c in COLUMNS if c != "time"]
 
 
 @pytest.mark.parametrize("name", list(scenarios.SCENARIOS))

@@ -29,7 +29,8 @@ from fxsmc import parameters, scenarios
 from fxsmc.engines import inprocess as simulate
 from fxsmc.results import validate
 from fxsmc.paper.plant import manipulator, reference, sensor
-from fxsmc.engines.fmpy_master import FmuError, Unit
+from fxsmc.engines.fmpy_master import Unit
+from fxsmc.engines.trace import COLUMNS, FmuError, steps
 from fxsmc.paper.sampled import SampledController
 
 HERE = Path(__file__).parent
@@ -100,9 +101,9 @@ def closed_loop(unit, values):
     """fxsmc.engines.inprocess.run with the FMU as the controller: the same plant, sensor, reference
     and time sampling; u_applied set at every step (as the fmpy master does)."""
     plant, ref, meter = manipulator(values), reference(values), sensor(values)
-    h, n = values["step"], simulate.steps(values)
+    h, n = values["step"], steps(values)
     vin, vout = unit.vrs(INPUTS), unit.vrs(OUTPUTS)
-    rows = np.empty((n + 1, len(simulate.COLUMNS)))
+    rows = np.empty((n + 1, len(COLUMNS)))
     q, qd, t_sample, u_applied = values["q0"], values["qd0"], 0.0, 0.0
     for k in range(n + 1):
         t = k * h
@@ -118,7 +119,7 @@ def closed_loop(unit, values):
         u_applied = plant.applied(u)
         q, qd = plant.advance(q, qd, t, h, u_applied)
         t_sample = t + h
-    return {c: rows[:, i] for i, c in enumerate(simulate.COLUMNS)}
+    return {c: rows[:, i] for i, c in enumerate(COLUMNS)}
 
 
 @functools.lru_cache(maxsize=None)
@@ -241,7 +242,7 @@ def test_closed_loop_equals_the_library(native_fmus, name, version):
     b = closed_loop(unit, v)
     unit.free()
     a = library_run(name)
-    for c in simulate.COLUMNS:
+    for c in COLUMNS:
         np.testing.assert_allclose(b[c], a[c], rtol=1e-12, atol=1e-12, err_msg=c)
         assert np.array_equal(b[c], a[c]), f"{c}: not bit for bit"
 
@@ -649,10 +650,10 @@ def test_c_host_trace_equals_the_inprocess_trace(native_fmus, host, tmp_path):
             assert "python" not in subprocess.run(["ldd", str(path)], capture_output=True,
                                                   text=True).stdout
     lines = csv.read_text().splitlines()
-    assert lines[0] == ",".join(simulate.COLUMNS) and len(lines) == 10002
+    assert lines[0] == ",".join(COLUMNS) and len(lines) == 10002
     trace = np.loadtxt(csv, delimiter=",", skiprows=1)
     want = library_run("example1-case1")
-    for i, c in enumerate(simulate.COLUMNS):
+    for i, c in enumerate(COLUMNS):
         np.testing.assert_allclose(trace[:, i], want[c], rtol=0, atol=1e-9, err_msg=c)
         assert np.array_equal(trace[:, i], want[c]), f"{c}: not bit for bit"
     # and `fxsmc validate` accepts it against the golden trace, tightly

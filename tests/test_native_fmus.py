@@ -16,7 +16,8 @@ from fxsmc import models
 from fxsmc.fmi import native
 from fxsmc import parameters, scenarios
 from fxsmc.paper import plant
-from fxsmc.engines.fmpy_master import FmuError, Unit
+from fxsmc.engines.fmpy_master import Unit
+from fxsmc.engines.trace import FmuError
 
 PLANT_FMUS = {"python": "Manipulator", "native": "Manipulator-native", "fmi3": "Manipulator-fmi3"}
 REFERENCE_FMUS = {"python": "Reference", "native": "Reference-native", "fmi3": "Reference-fmi3"}

@@ -13,7 +13,7 @@ import pytest
 from fxsmc import engines, parameters, scenarios
 from fxsmc.engines import native as ne, inprocess as simulate
 from fxsmc.paper.plant import Disturbance, Manipulator, Reference, Sensor
-from fxsmc.engines.inprocess import Diverged, SimulationError
+from fxsmc.engines.trace import Diverged, SimulationError
 
 D = ctypes.c_double
 

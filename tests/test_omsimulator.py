@@ -13,7 +13,7 @@ import pytest
 
 from conftest import require_tool
 from fxsmc import engines, scenarios
-from fxsmc.engines import inprocess as simulate
+from fxsmc.engines.trace import COLUMNS
 from fxsmc.fmi import ssp
 from fxsmc.results import traces, validate
 from fxsmc.cli import main
@@ -50,7 +50,7 @@ def oms_runs(fmus, oms):
 
 def failures(trace, reference, tolerances, tmp_path):
     path = tmp_path / "trace.csv"
-    traces.write_csv(path, trace, simulate.COLUMNS)
+    traces.write_csv(path, trace, COLUMNS)
     rows = validate.compare_each(path, os.path.join(REF, f"{reference}.csv"), tolerances)
     return [(r.name, r.worst, r.worst_time) for r in rows if not r.passed]
 
@@ -91,7 +91,7 @@ def test_omsimulator_equals_our_jacobi_master(fmus, oms_runs):
     oms, _ = oms_runs("example1-case1")
     ours = engines.run(scenarios.values("example1-case1"), "fmpy", order="jacobi",
                        ssp=fmus["ClosedLoop"])
-    for c in simulate.COLUMNS:
+    for c in COLUMNS:
         a, b = oms[c], ours[c]
         if c == "d":
             keep = np.abs(oms["time"] - 2.0) > 1e-9
@@ -153,7 +153,7 @@ def test_default_ssp_runs_with_no_libpython_preloaded(fmus, oms, monkeypatch, tm
     monkeypatch.setattr(omsimulator, "libpython", real)
     python = engines.run(v, "omsimulator", order="jacobi", ssp=fmus["ClosedLoop"],
                          plant_fmu="python")
-    for c in simulate.COLUMNS:
+    for c in COLUMNS:
         assert np.array_equal(native[c], python[c]), c
     kind, where = oms
     if kind != "cli":

@@ -21,7 +21,7 @@ from fxsmc import models
 from fxsmc.fmi import host as c_host
 from fxsmc import cli
 from fxsmc.fmi import native, platforms
-from fxsmc.engines import inprocess as simulate
+from fxsmc.engines.trace import COLUMNS
 
 FMI2, FMI3 = models.CONTROLLER.fmu_file("native")[:-4], models.CONTROLLER.fmu_file("fmi3")[:-4]
 FOREIGN = [p for p in platforms.PLATFORMS if p is not platforms.NATIVE]
@@ -194,10 +194,10 @@ def test_trace_equals_the_linux_x86_64_trace(fmus, hosts, linux_trace, platform,
     assert (f"trace: FMI {version}.0 controller, FMI {version}.0 plant and reference, "
             "10001 rows; libpython loaded: no") in run.stdout
     lines = csv.read_text().splitlines()
-    assert lines[0] == ",".join(simulate.COLUMNS) and len(lines) == 10002
+    assert lines[0] == ",".join(COLUMNS) and len(lines) == 10002
     trace = np.loadtxt(csv, delimiter=",", skiprows=1)
     worst = {}
-    for i, c in enumerate(simulate.COLUMNS):
+    for i, c in enumerate(COLUMNS):
         a, b = trace[:, i], linux_trace[:, i]
         scale = max(np.max(np.abs(b)), 1e-300)
         # relative to the signal's size (e1, S pass through 0, where |a - b|/|b| means nothing)

@@ -11,6 +11,7 @@ import pytest
 from fxsmc import models
 from fxsmc import engines, scenarios
 from fxsmc.engines import inprocess as simulate
+from fxsmc.engines.trace import COLUMNS
 from fxsmc.fmi import ssp
 from fxsmc.results import traces, validate
 from fxsmc.cli import main
@@ -133,7 +134,7 @@ JACOBI = validate.load_tolerances(REF / "tolerances-jacobi.json")
 
 def check(trace, name, tmp_path, tolerances):
     path = tmp_path / f"{name}.csv"
-    traces.write_csv(path, trace, simulate.COLUMNS)
+    traces.write_csv(path, trace, COLUMNS)
     failed = [(r.name, r.worst, r.worst_time) for r in
               validate.compare_each(path, REF / f"{name}.csv", tolerances) if not r.passed]
     assert not failed, failed
@@ -158,7 +159,7 @@ def test_libcosim_matches_golden_and_our_jacobi_master(fmus, tmp_path, name):
     # s = 0 and magnifies those bits (measured: 2.5e-7 on u), hence their wider margin.
     ours = engines.run(v, "fmpy", order="jacobi", ssp=fmus["ClosedLoop"])
     tol = 1e-6 if v["controller"] in ("li", "liu") else 1e-9
-    for c in simulate.COLUMNS:
+    for c in COLUMNS:
         np.testing.assert_allclose(lc[c], ours[c], rtol=tol, atol=tol, err_msg=c)
 
 
@@ -167,12 +168,12 @@ def test_libcosim_runs_the_pythonfmu_controller_too(fmus):
     a = engines.run(v, "libcosim", order="jacobi", ssp=fmus["ClosedLoop"],
                     controller_fmu="python")
     b = engines.run(v, "libcosim", order="jacobi", ssp=fmus["ClosedLoop"])
-    for c in simulate.COLUMNS:
+    for c in COLUMNS:
         np.testing.assert_allclose(a[c], b[c], rtol=1e-12, atol=1e-12, err_msg=c)
 
 
 def test_libcosim_without_u_applied_diverges(fmus):
-    from fxsmc.engines.inprocess import SimulationError
+    from fxsmc.engines.trace import SimulationError
     with pytest.raises(SimulationError):
         engines.run(scenarios.values("example1-case1", stop=2.0), "libcosim", order="jacobi",
                     wire_u_applied=False, ssp=fmus["ClosedLoop"])
@@ -238,9 +239,9 @@ def test_plant_fmu_python_and_native_give_the_same_trace(fmus, engine, order):
     v = scenarios.values("example1-case1", noise_q=1e-3, noise_seed=3.0, stop=3.0)
     native = engines.run(v, engine, order=order, ssp=fmus["ClosedLoop"])
     python = engines.run(v, engine, order=order, ssp=fmus["ClosedLoop"], plant_fmu="python")
-    for c in simulate.COLUMNS:
+    for c in COLUMNS:
         assert np.array_equal(native[c], python[c]), c
     if order == "gauss-seidel":
         inprocess = simulate.run(v)
-        for c in simulate.COLUMNS:
+        for c in COLUMNS:
             assert np.array_equal(native[c], inprocess[c]), c

@@ -6,6 +6,7 @@ import pytest
 
 from fxsmc import scenarios
 from fxsmc.engines import inprocess as simulate
+from fxsmc.engines.trace import COLUMNS
 from fxsmc.results import traces, validate
 from fxsmc.cli import main
 
@@ -41,7 +42,7 @@ def test_validate_rejects_a_perturbed_gain_with_exit_1_and_a_plot(tmp_path, caps
     """A 2 % change of lambda1 is caught against the golden trace, with a PNG."""
     tr = simulate.run(scenarios.values("example1-case1", lambda1=3.06))
     res = tmp_path / "perturbed.csv"
-    traces.write_csv(res, tr, simulate.COLUMNS)
+    traces.write_csv(res, tr, COLUMNS)
     code = main(["validate", str(res), "--reference", "tests/reference/example1-case1.csv",
                  "--signals", "e1,u", "--abs-tol", "1e-4", "--rel-tol", "1e-3",
                  "--time-tol", "2e-3"])
@@ -54,7 +55,7 @@ def test_validate_rejects_a_perturbed_gain_with_exit_1_and_a_plot(tmp_path, caps
 
 def test_validate_accepts_the_unperturbed_run(tmp_path, capsys):
     res = tmp_path / "same.csv"
-    traces.write_csv(res, simulate.run(scenarios.values("example1-case1")), simulate.COLUMNS)
+    traces.write_csv(res, simulate.run(scenarios.values("example1-case1")), COLUMNS)
     assert main(["validate", str(res), "--reference",
                  "tests/reference/example1-case1.csv", "--abs-tol", "1e-9", "--rel-tol",
                  "1e-9"]) == 0

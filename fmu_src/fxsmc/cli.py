@@ -8,7 +8,7 @@ from fxsmc.paper import bounds
 from fxsmc import engines, parameters, scenarios
 from fxsmc.parameters import ParameterError
 from fxsmc.paper.sampled import check_parameters
-from fxsmc.engines.inprocess import SimulationError
+from fxsmc.engines.trace import SimulationError
 from fxsmc.fmi.ssp import SspError
 
 

@@ -10,7 +10,7 @@ import time
 from pathlib import Path
 
 from fxsmc import engines, scenarios
-from fxsmc.engines import inprocess as simulate
+from fxsmc.engines.trace import steps
 
 # The FMU engines run the SSD's FMUs (all native FMI 2.0) unless a case picks others.
 ALL_NATIVE_FMPY = "fmpy gauss-seidel, all native FMUs"
@@ -94,7 +94,7 @@ def profile(scenario="example1-case1", top=15, out=print):
 
 def run(scenario="example1-case1", repeat=5, log=print):
     values = scenarios.values(scenario)
-    n = simulate.steps(values)
+    n = steps(values)
     path = engines.built_ssp(log=log)
     rows = []
     for label, opts in CASES:

@@ -11,21 +11,12 @@ get of its outputs, through buffers allocated once.
 import numpy as np
 
 from fxsmc import parameters
-from fxsmc.engines.inprocess import COLUMNS, Diverged, SimulationError, steps
+from fxsmc.engines.trace import (COLUMNS, SAMPLED_AFTER_STEP, TRACE, Diverged, FmuError,
+                                 steps)
 
 ORDERS = ("gauss-seidel", "jacobi")
 GAUSS_SEIDEL_FIRST = ("controller", "plant")       # then every other component
-# trace column -> (component, output). Plant and reference columns are the samples at t_k
-# (before any step); the controller's are its outputs after its step at t_k.
-TRACE = {"q": ("plant", "q"), "qd": ("plant", "qd"), "q_ref": ("reference", "q_ref"),
-         "e1": ("controller", "e1"), "e2": ("controller", "e2"), "S": ("controller", "S"),
-         "u": ("controller", "u"), "d": ("plant", "d"), "d_hat": ("controller", "d_hat")}
-SAMPLED_AFTER_STEP = {"controller"}
 _EXTRACTED = {}        # FMU path -> (model description, unzip directory): unpack once
-
-
-class FmuError(SimulationError):
-    """An FMU returned an error status; the message carries what it logged."""
 
 
 class Unit:
@@ -59,7 +50,7 @@ class Unit:
                                  instanceName=instance_name)
             # Our own logger, without fmpy's addLoggerProxy: that proxy keeps one global
             # target (the last one registered), so with several instances messages would
-            # go to the wrong one, and to freed memory once it is gone. The native FMU
+            # go to the wrong one, and to freed memory once it is gone. A C FMU
             # passes its message as a format with every '%' doubled; pythonfmu's are plain.
             self.callbacks = fmi2CallbackFunctions()
             self.callbacks.logger = fmi2CallbackLoggerTYPE(self._log2)
@@ -182,7 +173,8 @@ def component_parameters(values, unit):
 
 def run(values, system, order="gauss-seidel", wire_u_applied=True, progress=None):
     """Run the SSP `system` (fxsmc.fmi.ssp.System) with parameter values `values` for
-    values['stop'] s at steps of values['step']; returns a trace dict like simulate.run."""
+    values['stop'] s at steps of values['step']; returns a trace dict like the in-process
+    engine's."""
     if order not in ORDERS:
         raise ValueError(f"unknown order {order!r} (one of: {', '.join(ORDERS)})")
     connections = [c for c in system.connections

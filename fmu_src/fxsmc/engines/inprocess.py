@@ -12,18 +12,7 @@ import numpy as np
 
 from fxsmc.paper.plant import manipulator, reference, sensor
 from fxsmc.paper.sampled import SampledController
-
-COLUMNS = ("time", "q", "qd", "q_ref", "e1", "e2", "S", "u", "d", "d_hat")
-# Also recorded: the controller's other inputs at each instant (for cross-check input files).
-INPUT_COLUMNS = ("qd_ref", "qdd_ref", "f", "u_applied")
-
-
-class SimulationError(RuntimeError):
-    """A run that could not finish: the loop diverged, or an FMU returned an error."""
-
-
-class Diverged(SimulationError):
-    pass
+from fxsmc.engines.trace import COLUMNS, INPUT_COLUMNS, Diverged, steps
 
 
 def run(values, progress=None):
@@ -54,8 +43,3 @@ def run(values, progress=None):
         if progress is not None and k % 1000 == 0:
             progress(k, n_steps)
     return {c: rows[:, i] for i, c in enumerate(COLUMNS + INPUT_COLUMNS)}
-
-
-def steps(values):
-    """Number of control periods in [0, stop] (stop is rounded to a whole period)."""
-    return max(1, int(round(values["stop"] / values["step"])))

@@ -16,8 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from fxsmc.fmi import ssp
-from fxsmc.engines.inprocess import COLUMNS, SimulationError, steps
-from fxsmc.engines.fmpy_master import SAMPLED_AFTER_STEP, TRACE
+from fxsmc.engines.trace import COLUMNS, SAMPLED_AFTER_STEP, TRACE, SimulationError, steps
 
 def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=None,
         plant_fmu=None):

@@ -16,7 +16,7 @@ import numpy as np
 
 from fxsmc.fmi import engine_library as cbuild, model_description
 from fxsmc import parameters
-from fxsmc.engines.inprocess import COLUMNS, INPUT_COLUMNS, Diverged, SimulationError, steps
+from fxsmc.engines.trace import COLUMNS, INPUT_COLUMNS, Diverged, SimulationError, steps
 
 
 class FxDisturbance(ctypes.Structure):
@@ -143,7 +143,7 @@ def _check_layout(lib):
     if lib.fx_closed_loop_sizeof(4) != len(_controller_variables()):
         raise RuntimeError("the engine library was built from another variable table")
     if lib.fx_closed_loop_columns().decode() != ",".join(COLUMNS + INPUT_COLUMNS):
-        raise RuntimeError("the C trace columns are not fxsmc.engines.inprocess's")
+        raise RuntimeError("the C trace columns are not fxsmc.engines.trace's")
 
 
 @functools.lru_cache(maxsize=None)

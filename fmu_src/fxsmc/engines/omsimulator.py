@@ -15,7 +15,7 @@ of the distribution), shared/tools/omsimulator beside the repository or a folder
 (this project's build of v3.0.0, ../shared in CI), `OMSimulator` on PATH, or the `OMSimulator` Python package of
 `pip install OMSimulator` (run in a child Python). The pythonfmu FMUs need the Python
 library in the process: when the run has one (--controller-fmu python, --plant-fmu python),
-it is preloaded (LD_PRELOAD) from this interpreter's build; the SSD's all-native loop runs
+it is preloaded (LD_PRELOAD) from this interpreter's build; the SSD's loop of C FMUs runs
 with none.
 OMSimulator 3.0.0 cannot run FMI 3.0 FMUs.
 """
@@ -34,8 +34,7 @@ import numpy as np
 
 from fxsmc import resources
 from fxsmc.fmi import ssp
-from fxsmc.engines.inprocess import COLUMNS, SimulationError, steps
-from fxsmc.engines.fmpy_master import SAMPLED_AFTER_STEP, TRACE
+from fxsmc.engines.trace import COLUMNS, SAMPLED_AFTER_STEP, TRACE, SimulationError, steps
 
 ROOT = resources.SOURCE_ROOT         # the checkout (shared/ is beside it or above)
 # ../shared beside the checkout (CI), or beside a folder above it (a git worktree).

@@ -9,6 +9,7 @@ import numpy as np
 
 from fxsmc import scenarios
 from fxsmc.engines import inprocess as simulate
+from fxsmc.engines.trace import COLUMNS
 from fxsmc.results import traces
 
 EVERY = 10      # keep every 10th control step (10 ms): ~1000 rows a scenario
@@ -24,7 +25,7 @@ def write(out, every=EVERY, log=print):
         v = scenarios.values(name)
         log(f"golden: {name}")
         tr = decimate(simulate.run(v), every)
-        traces.write_csv(os.path.join(out, f"{name}.csv"), tr, simulate.COLUMNS)
+        traces.write_csv(os.path.join(out, f"{name}.csv"), tr, COLUMNS)
         with open(os.path.join(out, f"{name}_ref.opt"), "w") as fh:
             fh.write(f"StartTime, 0.0\nStopTime, {v['stop']!r}\nStepSize, {v['step']!r}\n"
                      "RelTol, 1e-9\n")

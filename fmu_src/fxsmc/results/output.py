@@ -3,7 +3,7 @@ import json
 import os
 
 from fxsmc.results import metrics, plots, traces
-from fxsmc.engines.inprocess import COLUMNS
+from fxsmc.engines.trace import COLUMNS
 
 
 def write(out_dir, trace, values, title=""):
