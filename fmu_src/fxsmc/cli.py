@@ -8,7 +8,9 @@ from fxsmc.paper import bounds
 from fxsmc import engines, parameters, scenarios
 from fxsmc.parameters import ParameterError
 from fxsmc.paper.sampled import check_parameters
+from fxsmc.engines.engine import ORDERS, EngineError
 from fxsmc.engines.trace import SimulationError
+from fxsmc.models import FMI_VERSION, KINDS
 from fxsmc.fmi.ssp import SspError
 
 
@@ -68,30 +70,20 @@ def cmd_simulate(args):
         raise UsageError("give either --scenario NAME or --ssp PATH")
     if args.parameter_set and not args.ssp:
         raise UsageError("--parameter-set goes with --ssp")
-    jacobi_only = ("libcosim", "omsimulator")
-    in_process = ("inprocess", "native")
-    order = args.order or ("jacobi" if args.engine in jacobi_only else "gauss-seidel")
-    if args.engine in in_process and order != "gauss-seidel":
-        raise UsageError("--order jacobi needs an FMU engine (--engine fmpy, libcosim or "
-                         "omsimulator)")
-    if args.engine in jacobi_only and order != "jacobi":
-        raise UsageError(f"{args.engine} steps in Jacobi order only")
-    for opt in ("controller_fmu", "plant_fmu"):
-        if getattr(args, opt) and args.engine in in_process:
-            raise UsageError(f"--{opt.replace('_', '-')} needs an FMU engine (--engine fmpy, "
-                             "libcosim or omsimulator)")
-    if args.controller_fmu == "fmi3" and args.engine in jacobi_only:
-        raise UsageError(f"{args.engine} runs FMI 2.0 FMUs only (--controller-fmu "
-                         "python|native)")
+    engine = engines.get(args.engine)
+    try:                                  # refused before the SSP is read or anything built
+        order = engine.check(args.order, args.controller_fmu, args.plant_fmu)
+    except EngineError as exc:
+        raise UsageError(str(exc)) from None
     if args.ssp and not os.path.exists(args.ssp):
         raise UsageError(f"--ssp {args.ssp}: no such file")
     values = _values(args)
     label = args.scenario or args.parameter_set or os.path.basename(args.ssp)
-    trace = engines.run(values, args.engine, progress=_progress(label), order=order,
-                        wire_u_applied=not args.no_u_applied, ssp=args.ssp,
-                        controller_fmu=args.controller_fmu, plant_fmu=args.plant_fmu)
-    title = f"{label} ({values['controller']}, engine {args.engine}"
-    if args.engine not in ("inprocess", "native"):
+    trace = engine.run(values, progress=_progress(label), order=order,
+                       wire_u_applied=not args.no_u_applied, ssp=args.ssp,
+                       controller_fmu=args.controller_fmu, plant_fmu=args.plant_fmu)
+    title = f"{label} ({values['controller']}, engine {engine.name}"
+    if engine.runs_fmus:
         title += (f", {order}, {args.controller_fmu or 'native'} controller FMU, "
                   f"{args.plant_fmu or 'native'} plant FMUs")
     title += ")"
@@ -367,6 +359,19 @@ def cmd_golden(args):
     print(f"wrote {len(scenarios.SCENARIOS)} reference traces to {args.out}")
 
 
+def _engine_help():
+    """--engine's help: each engine's summary, from its record."""
+    fmu = engines.names(lambda e: e.runs_fmus)
+    return ("what runs the loop: " + "; ".join(
+        f"{e.name} ({e.summary})" for e in engines.ENGINES.values())
+        + f". {', '.join(fmu)} run the SSP's FMUs (default build/out/ClosedLoop.ssp, built "
+        "if needed); default inprocess")
+
+
+def _fmi3_engines():
+    return f"--engine {'|'.join(engines.names(lambda e: 3 in e.fmi_versions))}"
+
+
 def build_parser():
     p = _Parser(prog="fxsmc", description="Fixed-time sliding-mode control with a fixed-time "
                 "disturbance observer (Chen & Krasnov, 2025): simulate it in-process or as FMUs (fmpy, "
@@ -391,27 +396,22 @@ def build_parser():
                    "(default: the one its SSD binds)")
     s.add_argument("--step", type=float, help="control period h [s] (default 1e-3)")
     s.add_argument("--stop", type=float, help="stop time [s] (default 10)")
-    s.add_argument("--engine", default="inprocess",
-                   choices=engines.ENGINES,
-                   help="what runs the loop: inprocess (the library), native (the same loop "
-                   "in C, built if needed; the same trace bit for bit), fmpy (our fmpy "
-                   "master), libcosim or omsimulator (OpenModelica's OMSimulator, if "
-                   "installed), the last three over the SSP's FMUs (default "
-                   "build/out/ClosedLoop.ssp, built if needed); default inprocess")
-    s.add_argument("--order", choices=("gauss-seidel", "jacobi"),
+    s.add_argument("--engine", default="inprocess", choices=tuple(engines.ENGINES),
+                   help=_engine_help())
+    s.add_argument("--order", choices=tuple(ORDERS),
                    help="FMU stepping order: gauss-seidel (the plant gets this step's u; "
                    "fmpy's default) or jacobi (every FMU steps on the previous exchange; "
                    "libcosim's and OMSimulator's only order)")
     s.add_argument("--no-u-applied", action="store_true",
                    help="leave the controller's u_applied input unconnected (FMU engines)")
-    s.add_argument("--controller-fmu", choices=("python", "native", "fmi3"),
+    s.add_argument("--controller-fmu", choices=KINDS,
                    help="which controller FMU of the SSP the FMU engines run: the native one "
                    "(FMI 2.0, the SSD's default), the pythonfmu one, or the native FMI 3.0 "
-                   "one (fmpy engine)")
-    s.add_argument("--plant-fmu", choices=("python", "native"),
+                   f"one ({_fmi3_engines()})")
+    s.add_argument("--plant-fmu", choices=KINDS,
                    help="which plant and reference FMUs of the SSP the FMU engines run: the "
-                   "native FMI 2.0 ones (the SSD's default: no Python in the loop) or the "
-                   "pythonfmu ones")
+                   "native FMI 2.0 ones (the SSD's default: no Python in the loop), the "
+                   f"pythonfmu ones, or the native FMI 3.0 ones ({_fmi3_engines()})")
     s.add_argument("--out", required=True, metavar="DIR", help="output folder")
     s.set_defaults(func=cmd_simulate)
 
@@ -466,7 +466,8 @@ def build_parser():
     s = sub.add_parser("crosscheck", help="write the controller FMU's FMI cross-check "
                        "submission (fmus/2.0/cs/linux64/fxsmc/<version>/FixedTimeSMC/)")
     s.add_argument("--out", required=True, metavar="DIR", help="the vendor folder")
-    s.add_argument("--controller-fmu", choices=("native", "python"), default="native",
+    s.add_argument("--controller-fmu", default="native",
+                   choices=[k for k in KINDS if FMI_VERSION[k] == 2],
                    help="which FMI 2.0 controller FMU to submit (default: the native one, "
                    "which needs no Python in the importing tool)")
     s.set_defaults(func=cmd_crosscheck)
@@ -486,7 +487,7 @@ def build_parser():
     s.set_defaults(func=cmd_bench)
 
     def campaign_opts(q):
-        q.add_argument("--engine", choices=("native", "inprocess", "fmpy", "libcosim"),
+        q.add_argument("--engine", choices=engines.campaign_engines(),
                        help="what runs each closed loop (default: native when its library "
                        "is built, e.g. by 'fxsmc build', else inprocess; both give the same "
                        "traces)")

@@ -98,15 +98,20 @@ def run(scenario="example1-case1", repeat=5, log=print):
     path = engines.built_ssp(log=log)
     rows = []
     for label, opts in CASES:
-        opts = dict(opts, ssp=path) if opts["engine"] not in ("inprocess", "native") else opts
-        engines.run(values, **opts)                 # warm-up: unpack, import, caches
+        opts = dict(opts)
+        engine = engines.get(opts.pop("engine"))
+        if engine.runs_fmus:
+            opts["ssp"] = path
+        engine.run(values, **opts)                  # warm-up: unpack, import, caches
         times = []
-        # a native run takes ~1 ms: more of them for a median that load does not dominate
-        for i in range(max(repeat, 50) if opts["engine"] == "native" else repeat):
+        # An engine whose runs campaigns batch by more than `repeat` (the native one: ~1 ms
+        # a run) runs as many, for a median that load does not dominate, and logs none.
+        quick = engine.batch > repeat
+        for i in range(engine.batch if quick else repeat):
             t0 = time.perf_counter()
-            engines.run(values, **opts)
+            engine.run(values, **opts)
             times.append(time.perf_counter() - t0)
-            if opts["engine"] != "native":
+            if not quick:
                 log(f"bench: {label} run {i + 1}/{repeat}: {times[-1]:.3f} s")
         rows.append({"engine": label, "us_per_step": 1e6 * statistics.median(times) / n,
                      "us_per_step_min": 1e6 * min(times) / n, "runs": len(times)})

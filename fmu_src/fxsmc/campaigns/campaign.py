@@ -25,7 +25,7 @@ import time
 from dataclasses import dataclass
 
 from fxsmc.results import metrics
-from fxsmc import parameters, scenarios
+from fxsmc import engines, parameters, scenarios
 from fxsmc.paper.sampled import check_parameters
 
 METRIC_COLUMNS = ["IAE", "ISE", "peak_u", "u_total_variation", "d_error_rms"] + [
@@ -132,12 +132,10 @@ def run_one(scenario, fixed, varied, engine="inprocess", ssp=None, library=None)
     """One closed loop; a row of metrics with status ok, or status failed and the reason.
     Module level, so that Dask workers can import and call it. ssp: the FMU engines' SSP;
     library: the native engine's library (both built by the campaign before it starts)."""
-    from fxsmc import engines
     try:
         values = scenarios.values(scenario, **dict(fixed, **varied))
         check_parameters(values)
-        trace = engines.run(values, engine, ssp=ssp, library=library,
-                            order="jacobi" if engine == "libcosim" else "gauss-seidel")
+        trace = engines.run(values, engine, ssp=ssp, library=library)   # its default order
         m = metrics.compute(trace, values["sigma"])
         row = {k: m[k] for k in ("IAE", "ISE", "peak_u", "u_total_variation",
                                  "reach_time_S")}
@@ -217,22 +215,15 @@ class Progress:
 
 
 def default_engine():
-    """The engine campaigns use when none is named: native once its library is built
-    (build/out/libfxsmc_engine.so, by `fxsmc build` or an earlier native run; rebuilt on use
-    when its sources changed), else inprocess. Both give the same trace bit for bit."""
-    from fxsmc.fmi import engine_library as cbuild
-    return "native" if cbuild.library_path().exists() else "inprocess"
-
-
-# Runs per Dask task: a task costs the scheduler and the worker a few ms, which is nothing
-# next to an in-process run (~0.1 s) but more than a native one (~2 ms).
-BATCH = {"native": 50, "inprocess": 4}
+    """The engine campaigns use when none is named (fxsmc.engines.default_campaign_engine)."""
+    return engines.default_campaign_engine()
 
 
 def batch_size(engine, n_runs, n_workers):
-    """Runs per task: up to BATCH[engine], but small enough that every worker gets about
-    four tasks (so that the last tasks do not leave workers idle)."""
-    return max(1, min(BATCH.get(engine, 1), math.ceil(n_runs / (4 * max(1, n_workers)))))
+    """Runs per task: up to the engine's batch (its record: a task costs the scheduler and
+    the worker a few ms), but small enough that every worker gets about four tasks (so that
+    the last tasks do not leave workers idle)."""
+    return max(1, min(engines.get(engine).batch, math.ceil(n_runs / (4 * max(1, n_workers)))))
 
 
 def run_batch(scenario, fixed, batch, engine="inprocess", ssp=None, library=None):
@@ -248,6 +239,7 @@ def execute(out, scenario, varies, fixed=None, samples=1, seed=0, engine=None,
     `varies` (e.g. paired values). Runs go to the workers in batches (batch_size); each row
     is still written as its batch arrives, and a failed run is still its own failed row."""
     engine = engine or default_engine()
+    check_engine(engine)
     log = log or (lambda s: print(s, file=sys.stderr, flush=True))
     fixed = dict(fixed or {})
     os.makedirs(out, exist_ok=True)
@@ -274,16 +266,19 @@ def execute(out, scenario, varies, fixed=None, samples=1, seed=0, engine=None,
         return list(csv.DictReader(fh))
 
 
+def check_engine(engine):
+    """SpecError unless `engine` is one campaigns may use (its record says)."""
+    try:
+        engines.get(engine).check_campaign()
+    except engines.EngineError as exc:
+        raise SpecError(str(exc)) from None
+
+
 def prepare(engine, log=None):
     """What the workers of `engine` need, built once before they start: (ssp, library), the
     FMU engines' SSP or the native engine's library (None where not needed)."""
-    if engine == "native":
-        from fxsmc.fmi import engine_library as cbuild
-        return None, str(cbuild.ensure(log=log))
-    if engine != "inprocess":
-        from fxsmc.engines import built_ssp
-        return str(built_ssp()), None
-    return None, None
+    built = engines.get(engine).prepare(log)
+    return built.get("ssp"), built.get("library")
 
 
 def evaluate(client, scenario, fixed, todo, engine, resources, label="runs", log=None):

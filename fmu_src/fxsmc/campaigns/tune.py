@@ -30,7 +30,7 @@ from dataclasses import asdict, dataclass, field
 from fxsmc.paper import bounds
 from fxsmc.campaigns import campaign
 from fxsmc.results import metrics
-from fxsmc import parameters, scenarios
+from fxsmc import engines, parameters, scenarios
 
 # The search when no --vary is given: the proposed law's gains (3.24)/(3.25).
 DEFAULT_RANGES = {"lambda1": (0.1, 100.0), "lambda2": (0.1, 100.0), "sigma": (0.01, 0.99),
@@ -226,6 +226,7 @@ def search(problem, out, engine=None, ssp=None, workers=None, scheduler=None,
     engine None: campaign.default_engine() (native when built: the same traces as
     inprocess, bit for bit)."""
     engine = engine or campaign.default_engine()
+    campaign.check_engine(engine)
     os.makedirs(out, exist_ok=True)
     cfg_path, runs_path = os.path.join(out, "tune.json"), os.path.join(out, "runs.csv")
     config = dict(_config(problem), engine=engine)
@@ -233,11 +234,10 @@ def search(problem, out, engine=None, ssp=None, workers=None, scheduler=None,
         with open(cfg_path) as fh:
             old = json.load(fh)
         old_budget, new_budget = old.pop("budget", None), config.pop("budget")
-        # native and inprocess give the same traces bit for bit: a resume may switch
-        # between them (e.g. once the native library is built).
-        same = {"native": "inprocess"}
-        old["engine"] = same.get(old.get("engine"), old.get("engine"))
-        if old != dict(config, engine=same.get(engine, engine)):
+        # Engines that give the same traces bit for bit (native and inprocess): a resume
+        # may switch between them (e.g. once the native library is built).
+        old["engine"] = engines.same_trace(old.get("engine"))
+        if old != dict(config, engine=engines.same_trace(engine)):
             raise TuneError(f"{cfg_path}: another problem was tuned in {out}; use another "
                             "--out or drop --resume")
         config["budget"] = max(new_budget, old_budget or 0)
@@ -248,7 +248,7 @@ def search(problem, out, engine=None, ssp=None, workers=None, scheduler=None,
         _drop_cut_line(runs_path)
     table = campaign.Table(runs_path, list(problem.ranges), resume)
     by_index = {int(k.split("-")[0]): k for k in table.done}
-    resources = (str(ssp), None) if ssp and engine not in ("inprocess", "native") \
+    resources = (str(ssp), None) if ssp and engines.get(engine).runs_fmus \
         else campaign.prepare(engine, log)
     es = _optimizer(problem)
     progress = campaign.Progress(problem.budget - sum(i < problem.budget for i in by_index),

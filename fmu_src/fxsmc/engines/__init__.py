@@ -1,50 +1,119 @@
-"""Engines that run a scenario's closed loop and return its trace (dict of arrays).
+"""The engines that run a scenario's closed loop and return its trace (dict of arrays,
+fxsmc.engines.trace), one record each (fxsmc.engines.engine.Engine) in ENGINES:
 
-inprocess: the library's own sampled-data loop (fxsmc.engines.inprocess), the reference.
-fmpy:      the SSP's FMUs in our scripted fmpy master (Gauss-Seidel or Jacobi order).
-libcosim:  the SSP run by the Open Simulation Platform's libcosim (Jacobi order).
-native:    the in-process loop in C, one call per run (fxsmc.engines.native), bit for bit.
+inprocess:   the library's own sampled-data loop (fxsmc.engines.inprocess), the reference.
+native:      the in-process loop in C, one call per run (fxsmc.engines.native), bit for bit.
+fmpy:        the SSP's FMUs in our scripted fmpy master (Gauss-Seidel or Jacobi order).
+libcosim:    the SSP run by the Open Simulation Platform's libcosim (Jacobi order).
 omsimulator: the SSP run by OpenModelica's OMSimulator (its fixed-step master oms-ma).
+
 The FMU engines take the SSP (default: build/out/ClosedLoop.ssp, built if needed) and give
-each component the parameter values whose names it has.
+each component the parameter values whose names it has. Each runner imports its engine
+when it runs, so that listing the engines (the CLI's --help) imports none of them; it takes
+every keyword of Engine.run and uses those its engine has (the record refused the rest).
 """
-ENGINES = ("inprocess", "native", "fmpy", "libcosim", "omsimulator")
+from fxsmc.engines.engine import Engine, EngineError
 
 
-def run(values, engine="inprocess", progress=None, order="gauss-seidel", wire_u_applied=True,
-        ssp=None, controller_fmu=None, library=None, log=None, plant_fmu=None):
-    """The trace of one run. FMU engines: `ssp` (default: the built one) and, to run other
-    FMUs than the SSD's (the native FMI 2.0 ones), controller_fmu = python | native | fmi3
-    and plant_fmu = python | native (the plant and the reference).
-    native: `library`, the engine library to use (default: build/out's, built if needed)."""
-    if engine == "inprocess":
-        from fxsmc.engines.inprocess import run as run_inprocess
-        return run_inprocess(values, progress=progress)
-    if engine == "native":
-        from fxsmc.engines.native import run as run_native
-        return run_native(values, progress=progress, library_path=library)
+def _inprocess(values, progress, **_):
+    from fxsmc.engines import inprocess
+    return inprocess.run(values, progress=progress)
+
+
+def _native(values, progress, library, **_):
+    from fxsmc.engines import native
+    return native.run(values, progress=progress, library_path=library)
+
+
+def _fmpy(values, order, ssp, controller_fmu, plant_fmu, progress, wire_u_applied, **_):
+    from fxsmc.engines import fmpy_master
     from fxsmc.fmi import ssp as ssp_module
-    path = ssp if ssp is not None else built_ssp()
-    if engine == "fmpy":
-        from fxsmc.engines import fmpy_master
-        system = ssp_module.load(path)
-        ssp_module.use_fmus(system, controller_fmu, plant_fmu)
-        return fmpy_master.run(values, system, order, wire_u_applied, progress)
-    if engine == "libcosim":
-        from fxsmc.engines import libcosim
-        if order != "jacobi":
-            raise ValueError("libcosim steps in Jacobi order only (use --order jacobi)")
-        if controller_fmu == "fmi3":
-            raise ValueError("libcosim runs FMI 2.0 FMUs only")
-        return libcosim.run(values, path, wire_u_applied, progress, controller_fmu, plant_fmu)
-    if engine == "omsimulator":
-        from fxsmc.engines import omsimulator
-        if order != "jacobi":
-            raise ValueError("OMSimulator's master oms-ma exchanges values after every FMU "
-                             "stepped, as Jacobi does (use --order jacobi)")
-        return omsimulator.run(values, path, wire_u_applied, progress, controller_fmu, log,
-                               plant_fmu)
-    raise ValueError(f"unknown engine {engine!r} (one of: {', '.join(ENGINES)})")
+    system = ssp_module.use_fmus(ssp_module.load(_ssp(ssp)), controller_fmu, plant_fmu)
+    return fmpy_master.run(values, system, order, wire_u_applied, progress)
+
+
+def _libcosim(values, ssp, controller_fmu, plant_fmu, progress, wire_u_applied, **_):
+    from fxsmc.engines import libcosim
+    return libcosim.run(values, _ssp(ssp), wire_u_applied, progress, controller_fmu,
+                        plant_fmu)
+
+
+def _omsimulator(values, ssp, controller_fmu, plant_fmu, progress, wire_u_applied, log,
+                 **_):
+    from fxsmc.engines import omsimulator
+    return omsimulator.run(values, _ssp(ssp), wire_u_applied, progress, controller_fmu, log,
+                           plant_fmu)
+
+
+def _ssp(path):
+    return path if path is not None else built_ssp()
+
+
+def _built_library(log):
+    from fxsmc.fmi import engine_library
+    return {"library": str(engine_library.ensure(log=log))}
+
+
+def _built_ssp(log):
+    return {"ssp": str(built_ssp())}
+
+
+ENGINES = {e.name: e for e in (
+    # A run costs ~0.1 s: a few per campaign task.
+    Engine("inprocess", "the library's loop in Python, the reference", _inprocess, batch=4,
+           prepare=lambda log: {}),
+    # A run costs ~2 ms, less than a Dask task: many per task.
+    Engine("native", "the same loop in C, built if needed; the same trace bit for bit",
+           _native, batch=50, same_trace_as="inprocess", prepare=_built_library),
+    Engine("fmpy", "our fmpy master over the SSP's FMUs", _fmpy,
+           orders=("gauss-seidel", "jacobi"), fmi_versions=(2, 3), prepare=_built_ssp),
+    # libcosim 0.10 runs FMI 2.0 only, and exchanges values after every FMU stepped.
+    Engine("libcosim", "the Open Simulation Platform's libcosim over the SSP's FMUs",
+           _libcosim, orders=("jacobi",), fmi_versions=(2,), module="libcosimpy",
+           prepare=_built_ssp),
+    # OMSimulator 3.0.0's master oms-ma exchanges values after every FMU stepped, as Jacobi
+    # does; FMI 3.0 FMUs crash it. One process per run of its own: not for campaigns.
+    Engine("omsimulator", "OpenModelica's OMSimulator over the SSP's FMUs, if installed",
+           _omsimulator, orders=("jacobi",), fmi_versions=(2,), campaigns=False,
+           tool="OMSimulator"),
+)}
+
+
+def get(name):
+    """The record of engine `name`, or EngineError naming the engines there are."""
+    try:
+        return ENGINES[name]
+    except KeyError:
+        raise EngineError(f"unknown engine {name!r} (one of: {', '.join(ENGINES)})") from None
+
+
+def run(values, engine="inprocess", **options):
+    """The trace of one run on engine `engine` (a name of ENGINES): Engine.run's keywords."""
+    return get(engine).run(values, **options)
+
+
+def names(where=lambda engine: True):
+    """The names of the engines whose record satisfies `where`, in table order."""
+    return [e.name for e in ENGINES.values() if where(e)]
+
+
+def campaign_engines():
+    """The names of the engines campaigns and tunes may use."""
+    return names(lambda e: e.campaigns)
+
+
+def same_trace(name):
+    """The engine whose traces `name`'s equal bit for bit (itself if none, or unknown)."""
+    engine = ENGINES.get(name)
+    return (engine.same_trace_as or name) if engine else name
+
+
+def default_campaign_engine():
+    """The engine campaigns use when none is named: native once its library is built
+    (build/out/libfxsmc_engine.so, by `fxsmc build` or an earlier native run; rebuilt on use
+    when its sources changed), else inprocess. Both give the same trace bit for bit."""
+    from fxsmc.fmi import engine_library
+    return "native" if engine_library.library_path().exists() else "inprocess"
 
 
 def built_ssp(out=None, log=None):

@@ -14,7 +14,6 @@ from fxsmc import parameters
 from fxsmc.engines.trace import (COLUMNS, SAMPLED_AFTER_STEP, TRACE, Diverged, FmuError,
                                  steps)
 
-ORDERS = ("gauss-seidel", "jacobi")
 GAUSS_SEIDEL_FIRST = ("controller", "plant")       # then every other component
 _EXTRACTED = {}        # FMU path -> (model description, unzip directory): unpack once
 
@@ -174,9 +173,7 @@ def component_parameters(values, unit):
 def run(values, system, order="gauss-seidel", wire_u_applied=True, progress=None):
     """Run the SSP `system` (fxsmc.fmi.ssp.System) with parameter values `values` for
     values['stop'] s at steps of values['step']; returns a trace dict like the in-process
-    engine's."""
-    if order not in ORDERS:
-        raise ValueError(f"unknown order {order!r} (one of: {', '.join(ORDERS)})")
+    engine's. `order`: one of the fmpy engine's (its record in fxsmc.engines checks it)."""
     connections = [c for c in system.connections
                    if wire_u_applied or c[1] != ("controller", "u_applied")]
     units = {}

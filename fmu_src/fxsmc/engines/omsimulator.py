@@ -34,6 +34,7 @@ import numpy as np
 
 from fxsmc import resources
 from fxsmc.fmi import ssp
+from fxsmc.engines import get
 from fxsmc.engines.trace import COLUMNS, SAMPLED_AFTER_STEP, TRACE, SimulationError, steps
 
 ROOT = resources.SOURCE_ROOT         # the checkout (shared/ is beside it or above)
@@ -118,8 +119,8 @@ def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=Non
     """The trace of one run in OMSimulator. `log`, if a list, receives its `error:` and
     `warning:` lines and one warning per algebraic loop it solved (an error also fails
     the run)."""
-    if controller_fmu == "fmi3":
-        raise ValueError("OMSimulator 3.0.0 runs FMI 2.0 FMUs only (FMI 3.0 FMUs crash it)")
+    # Called directly too (the tests): refuse what the record refuses before starting it.
+    get("omsimulator").check(controller_fmu=controller_fmu, plant_fmu=plant_fmu)
     kind, where = find()
     system = ssp.load(ssp_path)
     h, n = values["step"], steps(values)

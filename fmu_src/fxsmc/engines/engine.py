@@ -1,0 +1,114 @@
+"""The record of one engine: what it can run, and one `run` with keyword arguments.
+
+The CLI, campaigns, tune and bench ask an engine's record (fxsmc.engines.ENGINES) what it
+can do instead of testing its name: the stepping orders it supports, the FMI versions of the
+FMUs it runs (none for the engines that run the loop without FMUs), whether campaigns may
+use it, how many runs go in one campaign task, and what it needs installed. A request it
+cannot run is refused by `check` with one EngineError line, before anything runs.
+"""
+from dataclasses import dataclass
+from typing import Callable
+
+from fxsmc import extras
+from fxsmc.models import FMI_VERSION, KINDS
+
+# stepping order -> how a sentence spells it
+ORDERS = {"gauss-seidel": "Gauss-Seidel", "jacobi": "Jacobi"}
+# run's keyword -> the CLI option that sets it
+FMU_OPTIONS = {"controller_fmu": "--controller-fmu", "plant_fmu": "--plant-fmu"}
+
+
+class EngineError(ValueError):
+    """A request an engine cannot run (an unknown engine, an order it does not step in, FMUs
+    it does not run): one line, which the CLI turns into exit code 2."""
+
+
+@dataclass(frozen=True)
+class Engine:
+    name: str                   # --engine NAME
+    summary: str                # one line, for `fxsmc simulate --help`
+    runner: Callable            # (values, **run's keywords) -> trace; imports the engine
+    orders: tuple = ("gauss-seidel",)   # the stepping orders it supports, its default first
+    fmi_versions: tuple = ()    # the FMI versions of the FMUs it runs; () runs none
+    campaigns: bool = True      # campaigns and tunes may use it
+    batch: int = 1              # runs per campaign task (a task costs a few ms)
+    module: str = ""            # the optional Python module it needs (fxsmc.extras.EXTRA)
+    tool: str = ""              # the program it needs installed (the engine finds it)
+    same_trace_as: str = ""     # an engine whose trace this one's equals bit for bit
+    prepare: Callable = None    # (log) -> run's keywords a campaign builds once for its runs
+
+    @property
+    def default_order(self):
+        return self.orders[0]
+
+    @property
+    def runs_fmus(self):
+        return bool(self.fmi_versions)
+
+    def check(self, order=None, controller_fmu=None, plant_fmu=None):
+        """The order this engine steps in for this request (None: its default), or
+        EngineError saying why it cannot run it."""
+        order = order or self.default_order
+        if order not in ORDERS:
+            raise EngineError(f"unknown order {order!r} (one of: {', '.join(ORDERS)})")
+        if order not in self.orders:
+            raise EngineError(self._order_refused(order))
+        for key, kind in (("controller_fmu", controller_fmu), ("plant_fmu", plant_fmu)):
+            if kind:
+                self._check_fmu(FMU_OPTIONS[key], kind)
+        return order
+
+    def _order_refused(self, order):
+        if not self.runs_fmus:
+            return (f"--order {order} needs an FMU engine "
+                    f"(--engine {_either(_names(lambda e: order in e.orders))})")
+        own = " or ".join(ORDERS[o] for o in self.orders)
+        return f"{self.name} steps in {own} order only (--order {'|'.join(self.orders)})"
+
+    def _check_fmu(self, option, kind):
+        if kind not in KINDS:
+            raise EngineError(f"{option} {kind!r}: unknown FMU kind (one of: "
+                              f"{', '.join(KINDS)})")
+        if not self.runs_fmus:
+            raise EngineError(f"{option} needs an FMU engine "
+                              f"(--engine {_either(_names(lambda e: e.runs_fmus))})")
+        version = FMI_VERSION[kind]
+        if version not in self.fmi_versions:
+            own = " and ".join(f"{v}.0" for v in self.fmi_versions)
+            kinds = "|".join(k for k in KINDS if FMI_VERSION[k] in self.fmi_versions)
+            others = _either(_names(lambda e: version in e.fmi_versions))
+            raise EngineError(f"{self.name} runs FMI {own} FMUs only ({option} {kinds}): "
+                              f"{option} {kind} needs an engine that runs FMI {version}.0 "
+                              f"FMUs (--engine {others})")
+
+    def check_campaign(self):
+        if not self.campaigns:
+            raise EngineError(f"campaigns and tunes run on --engine "
+                              f"{_either(_names(lambda e: e.campaigns))}, not {self.name}")
+
+    def require(self):
+        """Import the optional module it needs, or MissingExtra naming the extra."""
+        if self.module:
+            extras.require(self.module, f"--engine {self.name}")
+
+    def run(self, values, *, order=None, ssp=None, controller_fmu=None, plant_fmu=None,
+            progress=None, wire_u_applied=True, log=None, library=None):
+        """The trace of one run of the resolved parameter values. FMU engines: `ssp` (None:
+        the built one), controller_fmu and plant_fmu (fxsmc.models.KINDS; None: the SSD's
+        FMUs), wire_u_applied, `log` (a list for the engine's warnings). The native engine:
+        `library`, its built library (None: build/out's, built if needed)."""
+        order = self.check(order, controller_fmu, plant_fmu)
+        self.require()
+        return self.runner(values, order=order, ssp=ssp, controller_fmu=controller_fmu,
+                           plant_fmu=plant_fmu, progress=progress,
+                           wire_u_applied=wire_u_applied, log=log, library=library)
+
+
+def _names(where):
+    from fxsmc.engines import names        # the registry is made of these records
+    return names(where)
+
+
+def _either(names):
+    """'a', 'a or b', 'a, b or c'."""
+    return " or ".join(filter(None, (", ".join(names[:-1]), names[-1])))
