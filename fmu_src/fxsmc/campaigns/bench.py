@@ -104,14 +104,12 @@ def run(scenario="example1-case1", repeat=5, log=print):
             opts["ssp"] = path
         engine.run(values, **opts)                  # warm-up: unpack, import, caches
         times = []
-        # An engine whose runs campaigns batch by more than `repeat` (the native one: ~1 ms
-        # a run) runs as many, for a median that load does not dominate, and logs none.
-        quick = engine.batch > repeat
-        for i in range(engine.batch if quick else repeat):
+        # an engine whose record asks for more runs (a run of ~1 ms) gets them, unlogged
+        for i in range(max(repeat, engine.bench_runs)):
             t0 = time.perf_counter()
             engine.run(values, **opts)
             times.append(time.perf_counter() - t0)
-            if not quick:
+            if not engine.bench_runs:
                 log(f"bench: {label} run {i + 1}/{repeat}: {times[-1]:.3f} s")
         rows.append({"engine": label, "us_per_step": 1e6 * statistics.median(times) / n,
                      "us_per_step_min": 1e6 * min(times) / n, "runs": len(times)})

@@ -64,7 +64,8 @@ ENGINES = {e.name: e for e in (
            prepare=lambda log: {}),
     # A run costs ~2 ms, less than a Dask task: many per task.
     Engine("native", "the same loop in C, built if needed; the same trace bit for bit",
-           _native, batch=50, same_trace_as="inprocess", prepare=_built_library),
+           _native, batch=50, bench_runs=50, same_trace_as="inprocess",
+           prepare=_built_library),
     Engine("fmpy", "our fmpy master over the SSP's FMUs", _fmpy,
            orders=("gauss-seidel", "jacobi"), fmi_versions=(2, 3), prepare=_built_ssp),
     # libcosim 0.10 runs FMI 2.0 only, and exchanges values after every FMU stepped.

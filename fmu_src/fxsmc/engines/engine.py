@@ -32,6 +32,8 @@ class Engine:
     fmi_versions: tuple = ()    # the FMI versions of the FMUs it runs; () runs none
     campaigns: bool = True      # campaigns and tunes may use it
     batch: int = 1              # runs per campaign task (a task costs a few ms)
+    bench_runs: int = 0         # runs `fxsmc bench` times at least (quick runs: a median
+                                # that load does not dominate)
     module: str = ""            # the optional Python module it needs (fxsmc.extras.EXTRA)
     tool: str = ""              # the program it needs installed (the engine finds it)
     same_trace_as: str = ""     # an engine whose trace this one's equals bit for bit
