@@ -18,7 +18,8 @@ from fxsmc import models
 from fxsmc.fmi import native
 from fxsmc import parameters, scenarios
 from fxsmc.paper import plant
-from fxsmc.engines.fmpy_master import FmuError, Unit
+from fxsmc.engines.fmpy_master import Unit
+from fxsmc.engines.trace import FmuError
 
 PLANT_FMUS = {kind: fmu_key(models.MANIPULATOR, kind) for kind in models.KINDS}
 REFERENCE_FMUS = {kind: fmu_key(models.REFERENCE, kind) for kind in models.KINDS}

@@ -10,7 +10,7 @@ import time
 from pathlib import Path
 
 from fxsmc import engines, scenarios
-from fxsmc.engines import inprocess as simulate
+from fxsmc.engines.trace import steps
 
 # The FMU engines run the SSD's FMUs (all native FMI 2.0) unless a case picks others.
 ALL_NATIVE_FMPY = "fmpy gauss-seidel, all native FMUs"
@@ -94,19 +94,22 @@ def profile(scenario="example1-case1", top=15, out=print):
 
 def run(scenario="example1-case1", repeat=5, log=print):
     values = scenarios.values(scenario)
-    n = simulate.steps(values)
+    n = steps(values)
     path = engines.built_ssp(log=log)
     rows = []
     for label, opts in CASES:
-        opts = dict(opts, ssp=path) if opts["engine"] not in ("inprocess", "native") else opts
-        engines.run(values, **opts)                 # warm-up: unpack, import, caches
+        opts = dict(opts)
+        engine = engines.get(opts.pop("engine"))
+        if engine.runs_fmus:
+            opts["ssp"] = path
+        engine.run(values, **opts)                  # warm-up: unpack, import, caches
         times = []
-        # a native run takes ~1 ms: more of them for a median that load does not dominate
-        for i in range(max(repeat, 50) if opts["engine"] == "native" else repeat):
+        # an engine whose record asks for more runs (a run of ~1 ms) gets them, unlogged
+        for i in range(max(repeat, engine.bench_runs)):
             t0 = time.perf_counter()
-            engines.run(values, **opts)
+            engine.run(values, **opts)
             times.append(time.perf_counter() - t0)
-            if opts["engine"] != "native":
+            if not engine.bench_runs:
                 log(f"bench: {label} run {i + 1}/{repeat}: {times[-1]:.3f} s")
         rows.append({"engine": label, "us_per_step": 1e6 * statistics.median(times) / n,
                      "us_per_step_min": 1e6 * min(times) / n, "runs": len(times)})

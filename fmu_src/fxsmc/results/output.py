@@ -4,7 +4,7 @@ import os
 
 from fxsmc import extras
 from fxsmc.results import metrics, plots, traces
-from fxsmc.engines.inprocess import COLUMNS
+from fxsmc.engines.trace import COLUMNS
 
 FILES = ("trace.csv", "metrics.json", "plot.png")
 
