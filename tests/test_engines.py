@@ -129,7 +129,10 @@ def test_the_cli_refuses_in_one_line_with_exit_2(tmp_path, capsys, argv, message
 
 # Every request the records accept, with one FMU kind for the controller, the plant and the
 # reference (None: the SSD's FMUs; the engines without FMUs take only None).
-ACCEPTED = [(e.name, order, kind) for e in engines.ENGINES.values() for order in e.orders
+# An engine that needs an external tool or an extra carries the mark of its name (conftest).
+ACCEPTED = [pytest.param(e.name, order, kind, marks=[getattr(pytest.mark, e.name)]
+                         if e.module or e.tool else [])
+            for e in engines.ENGINES.values() for order in e.orders
             for kind in (None,) + KINDS if accepted(e, order, kind)
             and (kind is None or e.runs_fmus)]
 VALUES = scenarios.values("example1-case1", stop=0.05)
