@@ -7,7 +7,9 @@ command prefix that runs one of its executables here (natively, under wine, unde
 (fxsmc.fmi.native) and any later native FMU (plant, reference) can use it the same way.
 """
 import os
+import platform as _interpreter
 import shutil
+import sys
 import subprocess
 from dataclasses import dataclass
 from pathlib import Path
@@ -35,6 +37,10 @@ class Platform:
     host_ldflags: tuple     # for an executable (the C host)
     exe: str = ""           # extension of an executable
     runner: tuple = ()      # command prefix that runs an executable of it on this machine
+    # For a library whose every function is public (the native engine, loaded by ctypes):
+    # its own calls bound to its own functions even next to an FMU exporting the same
+    # names (ELF's -Bsymbolic; a DLL binds them so already).
+    bind_local: tuple = ()
 
     @property
     def fmi3(self):
@@ -81,18 +87,37 @@ class Platform:
 # Linux: -z defs (no undefined symbol left to the host), -lm.
 PLATFORMS = (
     Platform("x86_64-linux", "linux64", "gcc", ".so", ("-fPIC",),
-             ("-shared", "-Wl,-z,defs", "-lm"), ("-ldl", "-lm")),
+             ("-shared", "-Wl,-z,defs", "-lm"), ("-ldl", "-lm"),
+             bind_local=("-Wl,-Bsymbolic",)),
     Platform("x86_64-windows", "win64", "x86_64-w64-mingw32-gcc", ".dll", (),
              ("-shared", "-static-libgcc", "-Wl,--no-insert-timestamp", "-lm"),
              ("-static", "-Wl,--no-insert-timestamp", "-lm"), exe=".exe",
              runner=("wine64",)),
     Platform("aarch64-linux", None, "aarch64-linux-gnu-gcc", ".so", ("-fPIC",),
              ("-shared", "-Wl,-z,defs", "-lm"), ("-ldl", "-lm"),
-             runner=("qemu-aarch64", "-L", "/usr/aarch64-linux-gnu")),
+             runner=("qemu-aarch64", "-L", "/usr/aarch64-linux-gnu"),
+             bind_local=("-Wl,-Bsymbolic",)),
 )
 BY_NAME = {p.name: p for p in PLATFORMS}
 ALIASES = {p.fmi2: p.name for p in PLATFORMS if p.fmi2}      # linux64, win64 accepted too
 NATIVE = BY_NAME["x86_64-linux"]                             # this machine's
+# What Python calls an architecture and an OS, in the table's words (FMI 3.0 tuples).
+ARCHITECTURES = {"x86_64": "x86_64", "amd64": "x86_64", "aarch64": "aarch64",
+                 "arm64": "aarch64"}
+SYSTEMS = {"linux": "linux", "win32": "windows", "cygwin": "windows", "darwin": "darwin"}
+
+
+def interpreter_tuple():
+    """This interpreter's platform as an FMI 3.0 tuple (x86_64-linux, aarch64-darwin...),
+    whether or not the table has a row for it."""
+    machine = _interpreter.machine().lower()
+    system = next((v for k, v in SYSTEMS.items() if sys.platform.startswith(k)), sys.platform)
+    return f"{ARCHITECTURES.get(machine, machine)}-{system}"
+
+
+def here():
+    """The row of the platform this interpreter runs on, or None when the table has none."""
+    return BY_NAME.get(interpreter_tuple())
 
 
 def resolve(names):
@@ -124,14 +149,19 @@ def available(names=None, log=print):
     return out
 
 
-def compile_shared(platform, src_dir, c_files, out_path, include_dirs=()):
+def compile_shared(platform, src_dir, c_files, out_path, include_dirs=(), public=False):
     """One model's shared library for one platform: c_files (names in src_dir, compiled
-    there so that no absolute path enters the binary; no debug info) into out_path."""
-    cmd = [platform.cc, *COMMON_CFLAGS, *platform.cflags, "-I.",
+    there so that no absolute path enters the binary; no debug info) into out_path.
+    public: every function exported (no -fvisibility=hidden) and bound locally, for a
+    library that ctypes calls (the native engine) rather than an FMU."""
+    cflags = [f for f in COMMON_CFLAGS if not (public and f == "-fvisibility=hidden")]
+    cmd = [platform.cc, *cflags, *platform.cflags, "-I.",
            *(f"-I{d}" for d in include_dirs), *c_files, "-o", str(out_path),
-           *platform.ldflags]
+           *platform.ldflags, *(platform.bind_local if public else ())]
     try:
         subprocess.run(cmd, cwd=src_dir, check=True, capture_output=True, text=True)
+    except FileNotFoundError:
+        raise RuntimeError(f"platform {platform.name}: compiler {platform.cc} not found") from None
     except subprocess.CalledProcessError as exc:
         raise RuntimeError(f"{platform.cc} failed for {platform.name}:\n{exc.stderr}") from None
 
