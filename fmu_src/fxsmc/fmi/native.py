@@ -7,11 +7,10 @@ generated variable header fxsmc.fmi.c_header's."""
 import os
 import shutil
 import tempfile
-import zipfile
 from pathlib import Path
 
 from fxsmc import resources
-from fxsmc.fmi import platforms
+from fxsmc.fmi import archive, platforms
 from fxsmc.fmi.c_header import variable_header
 from fxsmc.fmi.model_description import (FRONT, build_description_fmi3, c_sources, model_description_fmi2,
                            model_description_fmi3)
@@ -33,16 +32,6 @@ def fmi_headers():
     """fmpy's copy of the FMI 2.0 and 3.0 headers."""
     import fmpy
     return Path(fmpy.__file__).parent / "c-code"
-
-
-def _zip(path, files):
-    """A reproducible zip: sorted names, fixed dates and modes."""
-    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
-        for name in sorted(files):
-            info = zipfile.ZipInfo(name, date_time=(1980, 1, 1, 0, 0, 0))
-            info.external_attr = 0o644 << 16
-            info.compress_type = zipfile.ZIP_DEFLATED
-            z.writestr(info, files[name])
 
 
 def compile_binary(src_dir, fmi_version, out_path, platform=platforms.NATIVE,
@@ -110,7 +99,7 @@ def build_native(out, log=print, targets=None, models=MODELS):
                 files.update({f"sources/{n}": data for n, data in src.items()})
                 path = out / f"{name}.fmu"
                 tmp_fmu = tmp / path.name
-                _zip(tmp_fmu, files)
+                archive.write(tmp_fmu, files)
                 shutil.move(str(tmp_fmu), path)      # never leave a half-written FMU behind
             built[name] = path
     return built

@@ -27,6 +27,7 @@ from pathlib import Path
 from xml.etree import ElementTree as ET
 
 from fxsmc import models, parameters, scenarios
+from fxsmc.fmi import archive
 from fxsmc.fmi.face import UNITS
 
 NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
@@ -210,8 +211,9 @@ def pack(path, fmus, source_dir):
             if f.suffix in (".ssd", ".ssv"):
                 z.writestr(zipfile.ZipInfo(f.name, (2026, 1, 1, 0, 0, 0)), f.read_bytes())
         files = {m.fmu_file(kind) for m in COMPONENTS.values() for kind in models.KINDS}
-        for fmu in sorted(files):
-            z.write(fmus[Path(fmu).stem], f"resources/{fmu}")
+        for fmu in sorted(files):         # not z.write: it would store the file's mtime
+            z.writestr(archive.entry(f"resources/{fmu}"),
+                       Path(fmus[Path(fmu).stem]).read_bytes())
     return path
 
 
@@ -476,11 +478,6 @@ def _read_ssv(system, component, file):
         except parameters.ParameterError as exc:
             raise SspError(f"{path}: ssv:Parameter '{pname}': {exc}") from None
     return values
-
-
-def default_path():
-    from fxsmc.fmi.build import DEFAULT_OUT
-    return DEFAULT_OUT / "ClosedLoop.ssp"
 
 
 def schema_problems(path, kind):
