@@ -143,8 +143,12 @@ def cmd_reproduce(args):
 
 
 def cmd_build(args):
-    from fxsmc.fmi import build as fmubuild, platforms
     from pathlib import Path
+    from fxsmc import resources
+    from fxsmc.fmi import build as fmubuild, platforms
+    if args.out is None and resources.INSTALLED:
+        raise UsageError("give --out DIR: an installed fxsmc is not written into (its "
+                         "prebuilt FMUs are fxsmc.fmu_path(), fxsmc.ssp_path())")
     out = Path(args.out) if args.out else fmubuild.DEFAULT_OUT
     def log(line):
         print(line, file=sys.stderr)
@@ -157,7 +161,17 @@ def cmd_build(args):
         if not any(p.fmi2 for p in targets):
             raise UsageError("--platforms: the FMI 2.0 FMU needs x86_64-linux or "
                              "x86_64-windows (FMI 2.0 has no aarch64-linux folder)")
-    built = fmubuild.build(out, log=log, platforms=targets)
+    elif not platforms.available(log=lambda s: None):
+        if not resources.INSTALLED:
+            print("fxsmc: no C compiler found (any of "
+                  f"{', '.join(p.cc for p in platforms.PLATFORMS)}): a checkout builds its "
+                  "FMUs from source", file=sys.stderr)
+            return 1
+        return _print_paths(fmubuild.copy_prebuilt(out, log=log))
+    _print_paths(fmubuild.build(out, log=log, platforms=targets))
+
+
+def _print_paths(built):
     for path in built.values():
         print(path)
 
@@ -213,12 +227,9 @@ def cmd_validate(args):
 
 
 def cmd_crosscheck(args):
+    import fxsmc
     from fxsmc.fmi import crosscheck
-    from pathlib import Path
-    engines.built_ssp(log=lambda s: print(s, file=sys.stderr))
-    from fxsmc.fmi.build import DEFAULT_OUT
-    from fxsmc.fmi.ssp import CONTROLLER_FMUS
-    fmu = Path(DEFAULT_OUT) / CONTROLLER_FMUS[args.controller_fmu]
+    fmu = fxsmc.fmu_path("FixedTimeSMC", args.controller_fmu)
     folder = crosscheck.export(args.out, fmu, log=lambda s: print(s, file=sys.stderr))
     print(folder)
 
@@ -580,6 +591,9 @@ def main(argv=None):
     except BrokenPipeError:                 # `fxsmc scenarios --show X | head`
         sys.stderr.close()
         return 0
+    except OSError as exc:      # a missing file (resources.MissingFile too), a full disk
+        print(f"fxsmc: {exc}", file=sys.stderr)
+        return 1
     return code or 0
 
 

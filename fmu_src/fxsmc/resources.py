@@ -35,3 +35,16 @@ def source(relative):
         where = "this installation of fxsmc" if INSTALLED else f"the checkout {SOURCE_ROOT}"
         raise MissingFile(f"{relative}: not found in {where}")
     return path
+
+
+def prebuilt(name):
+    """The path of one file the installed package carries prebuilt (an FMU, the SSP, an
+    engine library), by its file name."""
+    if not INSTALLED:
+        raise MissingFile(f"{name}: a checkout has no prebuilt files (they are built into "
+                          f"{CHECKOUT_OUT})")
+    path = PREBUILT / name
+    if not path.is_file():
+        raise MissingFile(f"{name}: not found in this installation of fxsmc ({PREBUILT})")
+    return path
+

@@ -75,6 +75,16 @@ def c_host_rows(ssp_path, repeat, log):
              "us_per_step_min": 1e6 * min(times) / 10000, "runs": repeat}]
 
 
+def _c_host_rows_if_compiler(ssp_path, repeat, log):
+    """c_host_rows, or none (one line to `log`) where the C host cannot be compiled."""
+    from fxsmc.fmi import platforms
+    if platforms.NATIVE.compiler() is None:
+        log(f"bench: C host rows skipped: they compile fmu_src/host/host.c, and no C "
+            f"compiler ({platforms.NATIVE.cc}) is found")
+        return []
+    return c_host_rows(ssp_path, repeat, log)
+
+
 def profile(scenario="example1-case1", top=15, out=print):
     """cProfile of one all-native run in our fmpy master: where the time per step goes."""
     import cProfile
@@ -111,7 +121,7 @@ def run(scenario="example1-case1", repeat=5, log=print):
         rows.append({"engine": label, "us_per_step": 1e6 * statistics.median(times) / n,
                      "us_per_step_min": 1e6 * min(times) / n, "runs": len(times)})
     if scenario == "example1-case1":
-        rows += c_host_rows(path, repeat, log)
+        rows += _c_host_rows_if_compiler(path, repeat, log)
     by = {r["engine"]: r["us_per_step"] for r in rows}
     native_speedup = by["inprocess"] / by["native (the in-process loop in C)"]
     ratios = {"fmpy": by[ALL_NATIVE_FMPY] / by[PY_PLANT_FMPY],

@@ -217,11 +217,12 @@ class Progress:
 
 
 def default_engine():
-    """The engine campaigns use when none is named: native once its library is built
-    (build/out/libfxsmc_engine.so, by `fxsmc build` or an earlier native run; rebuilt on use
-    when its sources changed), else inprocess. Both give the same trace bit for bit."""
+    """The engine campaigns use when none is named: native once its library is there (an
+    installed wheel's for this platform, or in a checkout build/out's, built by `fxsmc
+    build` or an earlier native run; rebuilt on use when its sources changed), else
+    inprocess. Both give the same trace bit for bit."""
     from fxsmc.fmi import engine_library as cbuild
-    return "native" if cbuild.library_path().exists() else "inprocess"
+    return "native" if cbuild.available() else "inprocess"
 
 
 # Runs per Dask task: a task costs the scheduler and the worker a few ms, which is nothing

@@ -5,7 +5,7 @@ fmpy:      the SSP's FMUs in our scripted fmpy master (Gauss-Seidel or Jacobi or
 libcosim:  the SSP run by the Open Simulation Platform's libcosim (Jacobi order).
 native:    the in-process loop in C, one call per run (fxsmc.engines.native), bit for bit.
 omsimulator: the SSP run by OpenModelica's OMSimulator (its fixed-step master oms-ma).
-The FMU engines take the SSP (default: build/out/ClosedLoop.ssp, built if needed) and give
+The FMU engines take the SSP (default: built_ssp(), the packaged one) and give
 each component the parameter values whose names it has.
 """
 ENGINES = ("inprocess", "native", "fmpy", "libcosim", "omsimulator")
@@ -47,11 +47,9 @@ def run(values, engine="inprocess", progress=None, order="gauss-seidel", wire_u_
     raise ValueError(f"unknown engine {engine!r} (one of: {', '.join(ENGINES)})")
 
 
-def built_ssp(out=None, log=None):
-    """build/out/ClosedLoop.ssp (or in `out`), built first if missing or older than its
-    sources."""
+def built_ssp(log=None):
+    """The SSP the FMU engines run: the installed package's ClosedLoop.ssp, or in a checkout
+    build/out's, built first if missing or older than its sources (one line per file on
+    stderr, or to `log`)."""
     from fxsmc.fmi import build as fmubuild
-    out = fmubuild.DEFAULT_OUT if out is None else out
-    if fmubuild.needs_build(out):
-        fmubuild.build(out, log=log or (lambda s: None))
-    return out / "ClosedLoop.ssp"
+    return fmubuild.packaged(fmubuild.SSP_FILE, log=log)

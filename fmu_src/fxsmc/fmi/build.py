@@ -1,17 +1,44 @@
 """`fxsmc build`: every FMU of every model (fxsmc.models): the pythonfmu FMU of its face,
 carrying the fxsmc package in its resources, and its C FMUs, FMI 2.0 and 3.0
 (fxsmc.fmi.native); the closed loop ClosedLoop.ssp (ssp/'s SSD and SSVs with those FMUs);
-and the native engine's library (fxsmc.fmi.engine_library)."""
+and the native engine's library for each platform (fxsmc.fmi.engine_library).
+
+Every archive is reproducible (fixed dates, sorted names): the wheel's build (setup.py) runs
+`build` into the wheel, and two builds give the same bytes.
+
+`packaged(name)` is the file the commands run: the installed package's prebuilt one, or in
+a checkout build/out's, built on first use (one line on stderr per file)."""
 import os
 import shutil
+import sys
 import tempfile
 from pathlib import Path
 
 from fxsmc import models, resources
-from fxsmc.fmi import native, ssp
+from fxsmc.fmi import archive, native, ssp
 
 DEFAULT_OUT = resources.CHECKOUT_OUT
 SSP_SOURCES = "ssp"                     # the SSD and the SSVs, relative to the source root
+SSP_FILE = "ClosedLoop.ssp"
+
+
+def stderr_log(line):
+    """The default log of a build on first use: one line on stderr per file it builds, so
+    that a command silent for the minutes it compiles says why."""
+    print(line, file=sys.stderr, flush=True)
+
+
+def source_folders():
+    """The source folders a wheel carries so that `fxsmc build` can rebuild (relative to
+    the source root): the glue, each model's folder, the engine's C, the C host, the SSP's."""
+    from fxsmc.fmi import engine_library, host
+    return [native.GLUE, *(m.folder for m in models.MODELS), engine_library.ENGINE,
+            str(Path(host.HOST).parent), SSP_SOURCES]
+
+
+def fmu_files():
+    """The file names of every FMU `build` makes, and the SSP's."""
+    return [m.fmu_file(kind) for m in models.MODELS for kind in models.KINDS] + [SSP_FILE]
 
 
 def build_python(out, log=print, models=models.MODELS):
@@ -26,25 +53,39 @@ def build_python(out, log=print, models=models.MODELS):
         for model in models:
             file = model.fmu_file("python")
             log(f"build: {file}")
-            built[file[:-len(".fmu")]] = Path(FmuBuilder.build_FMU(
-                resources.source(model.face), dest=out / file, project_files=[clean]))
+            path = Path(FmuBuilder.build_FMU(resources.source(model.face), dest=out / file,
+                                             project_files=[clean]))
+            built[file[:-len(".fmu")]] = archive.repack(path)
     return built
 
 
 def build(out=DEFAULT_OUT, log=print, platforms=None):
     """Build every FMU into `out` (the C ones for `platforms`, fxsmc.fmi.platforms rows;
-    default: all whose compiler is found), the SSP and the engine library; returns
-    {name: path}."""
-    from fxsmc.fmi import engine_library
+    default: all whose compiler is found), the SSP and the engine library for each of those
+    platforms; returns {name: path} (the libraries under "engine-<platform>")."""
+    from fxsmc.fmi import engine_library, platforms as table
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    targets = table.available(log=log) if platforms is None else platforms
     built = build_python(out, log)
-    built.update(native.build_native(out, log=log, targets=platforms))
-    log("build: ClosedLoop.ssp")
-    built["ClosedLoop"] = ssp.pack(out / "ClosedLoop.ssp", built,
-                                   resources.source(SSP_SOURCES))
-    built["engine"] = engine_library.build(out, log=log)
+    built.update(native.build_native(out, log=log, targets=targets))
+    log(f"build: {SSP_FILE}")
+    built[Path(SSP_FILE).stem] = ssp.pack(out / SSP_FILE, built,
+                                          resources.source(SSP_SOURCES))
+    for name, lib in engine_library.build_all(out, log, targets).items():
+        built[f"engine-{name}"] = lib
     return built
+
+
+def copy_prebuilt(out, log=print):
+    """The installed package's prebuilt FMUs, SSP and engine libraries copied into `out`
+    (for `fxsmc build` on a machine with no C compiler); returns {name: path}."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    files = sorted(p for p in resources.PREBUILT.iterdir() if p.is_file())
+    log(f"build: no C compiler found: copying the {len(files)} prebuilt files of this "
+        f"installation (FMUs, {SSP_FILE}, engine libraries) into {out}")
+    return {p.stem: Path(shutil.copyfile(p, out / p.name)) for p in files}
 
 
 def needs_build(out=DEFAULT_OUT):
@@ -54,6 +95,16 @@ def needs_build(out=DEFAULT_OUT):
                + [resources.source(m.face) for m in models.MODELS]
                + list(resources.source(SSP_SOURCES).iterdir()) + native.source_files())
     newest = max(os.path.getmtime(p) for p in sources)
-    outputs = ([out / m.fmu_file(kind) for m in models.MODELS for kind in models.KINDS]
-               + [out / "ClosedLoop.ssp"])
-    return any(not p.exists() or os.path.getmtime(p) < newest for p in outputs)
+    return any(not p.exists() or os.path.getmtime(p) < newest
+               for p in (out / f for f in fmu_files()))
+
+
+def packaged(name, log=None):
+    """The path of one file `build` makes (an FMU or the SSP, by file name): the installed
+    package's prebuilt one; in a checkout build/out's, everything built first if missing or
+    older than its sources (one line per file to `log`, default stderr)."""
+    if resources.INSTALLED:
+        return resources.prebuilt(name)
+    if needs_build(DEFAULT_OUT):
+        build(DEFAULT_OUT, log=log or stderr_log)
+    return DEFAULT_OUT / name

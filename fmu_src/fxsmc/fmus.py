@@ -1,0 +1,26 @@
+"""The packaged FMUs and SSP, for scripts that drive them with fmpy (or any FMI importer).
+
+    import fxsmc
+    fmu = fxsmc.fmu_path("FixedTimeSMC", "native")   # the controller, FMI 2.0, C (no Python)
+    ssp = fxsmc.ssp_path()                           # ClosedLoop.ssp: the three FMUs wired
+
+From an installed wheel these are the files it carries (fxsmc/data/prebuilt/, with the
+binaries of every platform); in a checkout they are build/out's, built on first use with one
+line on stderr per file. Treat them as read-only: copy one to change it.
+"""
+from fxsmc import models
+from fxsmc.fmi import build
+
+
+def fmu_path(model="FixedTimeSMC", kind="native"):
+    """The path of one packaged FMU. model: FixedTimeSMC (the controller), Manipulator (the
+    plant) or Reference; kind: native (FMI 2.0, C), fmi3 (FMI 3.0, C) or python (pythonfmu,
+    needs Python in the host)."""
+    if model not in models.BY_NAME:
+        raise ValueError(f"unknown model {model!r} (one of: {', '.join(models.BY_NAME)})")
+    return build.packaged(models.BY_NAME[model].fmu_file(kind))
+
+
+def ssp_path():
+    """The path of the packaged ClosedLoop.ssp (controller, plant and reference)."""
+    return build.packaged(build.SSP_FILE)
