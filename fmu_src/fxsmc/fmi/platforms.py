@@ -107,17 +107,20 @@ ARCHITECTURES = {"x86_64": "x86_64", "amd64": "x86_64", "aarch64": "aarch64",
 SYSTEMS = {"linux": "linux", "win32": "windows", "cygwin": "windows", "darwin": "darwin"}
 
 
-def interpreter_tuple():
-    """This interpreter's platform as an FMI 3.0 tuple (x86_64-linux, aarch64-darwin...),
+def interpreter_tuple(system=None, machine=None):
+    """This interpreter's platform (or that of sys.platform `system` and
+    platform.machine() `machine`) as an FMI 3.0 tuple: x86_64-linux, aarch64-darwin...,
     whether or not the table has a row for it."""
-    machine = _interpreter.machine().lower()
-    system = next((v for k, v in SYSTEMS.items() if sys.platform.startswith(k)), sys.platform)
+    system = system or sys.platform
+    machine = (machine or _interpreter.machine()).lower()
+    system = next((v for k, v in SYSTEMS.items() if system.startswith(k)), system)
     return f"{ARCHITECTURES.get(machine, machine)}-{system}"
 
 
-def here():
-    """The row of the platform this interpreter runs on, or None when the table has none."""
-    return BY_NAME.get(interpreter_tuple())
+def here(system=None, machine=None):
+    """The row of the platform this interpreter runs on (or that of `system`, `machine`,
+    as interpreter_tuple takes them), or None when the table has none."""
+    return BY_NAME.get(interpreter_tuple(system, machine))
 
 
 def resolve(names):
