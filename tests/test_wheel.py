@@ -323,12 +323,21 @@ def test_the_readme_fmpy_script_runs_from_the_installed_package(venv):
 
 @pytest.mark.slow
 def test_nothing_was_written_into_the_installed_package(venv):
-    """After every command above: the package's files are the wheel's RECORD (bytecode
-    caches aside)."""
+    """After every command above (tune adds its set `best` to an SSP, crosscheck to an
+    FMU): the package's files and their bytes are the wheel's RECORD (bytecode aside)."""
+    import base64
+    import hashlib
     package = _installed(venv)
     site = package.parent
     record = next(site.glob("fxsmc-0.1.0.dist-info")) / "RECORD"
-    listed = {line.split(",")[0] for line in record.read_text().splitlines()}
-    present = {str(p.relative_to(site)) for p in package.rglob("*")
-               if p.is_file() and "__pycache__" not in p.parts}
-    assert present == {n for n in listed if n.startswith("fxsmc/") and "__pycache__" not in n}
+    listed = {}
+    for line in record.read_text().splitlines():
+        name, digest, _ = line.rsplit(",", 2)
+        if name.startswith("fxsmc/") and "__pycache__" not in name:
+            listed[name] = digest
+    present = {}
+    for p in package.rglob("*"):
+        if p.is_file() and "__pycache__" not in p.parts:
+            sha = base64.urlsafe_b64encode(hashlib.sha256(p.read_bytes()).digest())
+            present[str(p.relative_to(site))] = "sha256=" + sha.decode().rstrip("=")
+    assert present == listed

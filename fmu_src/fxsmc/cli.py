@@ -327,8 +327,7 @@ def cmd_tune(args):
         values = problem.values(tune.varied_of(problem, found[1]))
         tune_report.write_best_ssv(args.out, values)
         if not args.no_fmu_check:
-            from fxsmc import engines
-            path = args.ssp or engines.built_ssp(log=lambda s: print(s, file=sys.stderr))
+            path = args.ssp or _ssp_copy(args.out)
             fmu = tune_report.fmu_check(values, path)
     tune_report.convergence_figure(os.path.join(args.out, "convergence.png"), problem, rows)
     tune_report.summary(args.out, problem, rows, found, start, fmu, seconds, engine, path)
@@ -346,6 +345,16 @@ def cmd_tune(args):
     print(f"  {tune.set_args(best)}")
     print(f"-> {args.out}/best.*.ssv (the parameter set 'best'), summary.md, convergence.png, "
           "runs.csv")
+
+
+def _ssp_copy(out):
+    """A copy in `out` of the packaged ClosedLoop.ssp, for a command that adds a parameter
+    set to it: the package's own (installed, or build/out's) is never written into."""
+    import shutil
+    from fxsmc import engines
+    path = os.path.join(out, "ClosedLoop.ssp")
+    shutil.copyfile(engines.built_ssp(log=lambda s: print(s, file=sys.stderr)), path)
+    return path
 
 
 def cmd_bench(args):

@@ -118,7 +118,7 @@ def summary(out, problem, rows, found, start_metrics, fmu=None, seconds=None, en
         lines += theorem_lines(problem.values(best_varied))
         lines += ["", f"Run it: `fxsmc simulate --scenario {problem.scenario} "
                   f"{tune.set_args(best_varied)} --out DIR`, or through the SSP: "
-                  f"`fxsmc simulate --ssp {ssp_path or 'build/out/ClosedLoop.ssp'} "
+                  f"`fxsmc simulate --ssp {ssp_path or 'DIR/ClosedLoop.ssp'} "
                   f"--parameter-set {SET_NAME} --out DIR`"
                   + (" (the set is in it)." if fmu else " (add the best.*.ssv files to it first)."), ""]
     lines.append("![convergence](convergence.png)\n")
