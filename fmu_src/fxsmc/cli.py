@@ -352,7 +352,8 @@ def _ssp_copy(out):
     set to it: the package's own (installed, or build/out's) is never written into."""
     import shutil
     from fxsmc import engines
-    path = os.path.join(out, "ClosedLoop.ssp")
+    from fxsmc.fmi.build import SSP_FILE
+    path = os.path.join(out, SSP_FILE)
     shutil.copyfile(engines.built_ssp(log=lambda s: print(s, file=sys.stderr)), path)
     return path
 
@@ -416,8 +417,9 @@ def build_parser():
                    help="what runs the loop: inprocess (the library), native (the same loop "
                    "in C, built if needed; the same trace bit for bit), fmpy (our fmpy "
                    "master), libcosim or omsimulator (OpenModelica's OMSimulator, if "
-                   "installed), the last three over the SSP's FMUs (default "
-                   "build/out/ClosedLoop.ssp, built if needed); default inprocess")
+                   "installed), the last three over the SSP's FMUs (default the packaged "
+                   "ClosedLoop.ssp: an installed wheel's, or build/out's, built if "
+                   "needed); default inprocess")
     s.add_argument("--order", choices=("gauss-seidel", "jacobi"),
                    help="FMU stepping order: gauss-seidel (the plant gets this step's u; "
                    "fmpy's default) or jacobi (every FMU steps on the previous exchange; "
@@ -456,7 +458,9 @@ def build_parser():
     s.set_defaults(func=cmd_reproduce)
     s = sub.add_parser("build", help="build the FMUs (the controller native FMI 2.0 and 3.0 "
                        "and pythonfmu, Manipulator, Reference) and ClosedLoop.ssp")
-    s.add_argument("--out", default=None, metavar="DIR", help="output folder (default build/out)")
+    s.add_argument("--out", default=None, metavar="DIR",
+                   help="output folder (default build/out in a checkout; required when "
+                   "installed; without a C compiler the installed prebuilt files are copied)")
     s.add_argument("--platforms", default=None, metavar="LIST",
                    help="comma-separated platforms of the native FMUs' binaries: "
                         "x86_64-linux (linux64), x86_64-windows (win64), aarch64-linux "
