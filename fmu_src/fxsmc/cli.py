@@ -145,8 +145,12 @@ def cmd_reproduce(args):
 
 
 def cmd_build(args):
-    from fxsmc.fmi import build as fmubuild, platforms
     from pathlib import Path
+    from fxsmc import resources
+    from fxsmc.fmi import build as fmubuild, platforms
+    if args.out is None and resources.INSTALLED:
+        raise UsageError("give --out DIR: an installed fxsmc is not written into (its "
+                         "prebuilt FMUs are fxsmc.fmu_path(), fxsmc.ssp_path())")
     out = Path(args.out) if args.out else fmubuild.DEFAULT_OUT
     def log(line):
         print(line, file=sys.stderr)
@@ -159,7 +163,17 @@ def cmd_build(args):
         if not any(p.fmi2 for p in targets):
             raise UsageError("--platforms: the FMI 2.0 FMU needs x86_64-linux or "
                              "x86_64-windows (FMI 2.0 has no aarch64-linux folder)")
-    built = fmubuild.build(out, log=log, platforms=targets)
+    elif not platforms.available(log=lambda s: None):
+        if not resources.INSTALLED:
+            print("fxsmc: no C compiler found (any of "
+                  f"{', '.join(p.cc for p in platforms.PLATFORMS)}): a checkout builds its "
+                  "FMUs from source", file=sys.stderr)
+            return 1
+        return _print_paths(fmubuild.copy_prebuilt(out, log=log))
+    _print_paths(fmubuild.build(out, log=log, platforms=targets))
+
+
+def _print_paths(built):
     for path in built.values():
         print(path)
 
@@ -234,12 +248,9 @@ def _tube_plot(args, r):
 
 
 def cmd_crosscheck(args):
+    import fxsmc
     from fxsmc.fmi import crosscheck
-    from pathlib import Path
-    engines.built_ssp(log=lambda s: print(s, file=sys.stderr))
-    from fxsmc.fmi.build import DEFAULT_OUT
-    from fxsmc.fmi.ssp import CONTROLLER_FMUS
-    fmu = Path(DEFAULT_OUT) / CONTROLLER_FMUS[args.controller_fmu]
+    fmu = fxsmc.fmu_path("FixedTimeSMC", args.controller_fmu)
     folder = crosscheck.export(args.out, fmu, log=lambda s: print(s, file=sys.stderr))
     print(folder)
 
@@ -337,8 +348,7 @@ def cmd_tune(args):
         values = problem.values(tune.varied_of(problem, found[1]))
         tune_report.write_best_ssv(args.out, values)
         if not args.no_fmu_check:
-            from fxsmc import engines
-            path = args.ssp or engines.built_ssp(log=lambda s: print(s, file=sys.stderr))
+            path = args.ssp or _ssp_copy(args.out)
             fmu = tune_report.fmu_check(values, path)
     tune_report.convergence_figure(os.path.join(args.out, "convergence.png"), problem, rows)
     tune_report.summary(args.out, problem, rows, found, start, fmu, seconds, engine, path)
@@ -356,6 +366,17 @@ def cmd_tune(args):
     print(f"  {tune.set_args(best)}")
     print(f"-> {args.out}/best.*.ssv (the parameter set 'best'), summary.md, convergence.png, "
           "runs.csv")
+
+
+def _ssp_copy(out):
+    """A copy in `out` of the packaged ClosedLoop.ssp, for a command that adds a parameter
+    set to it: the package's own (installed, or build/out's) is never written into."""
+    import shutil
+    from fxsmc import engines
+    from fxsmc.fmi.build import SSP_FILE
+    path = os.path.join(out, SSP_FILE)
+    shutil.copyfile(engines.built_ssp(log=lambda s: print(s, file=sys.stderr)), path)
+    return path
 
 
 def cmd_bench(args):
@@ -394,8 +415,8 @@ def _engine_help():
     fmu = engines.names(lambda e: e.runs_fmus)
     return ("what runs the loop: " + "; ".join(
         f"{e.name} ({e.summary})" for e in engines.ENGINES.values())
-        + f". {', '.join(fmu)} run the SSP's FMUs (default build/out/ClosedLoop.ssp, built "
-        "if needed); default inprocess")
+        + f". {', '.join(fmu)} run the SSP's FMUs (default: the packaged ClosedLoop.ssp, an "
+        "installed wheel's, or in a checkout build/out's, built if needed); default inprocess")
 
 
 def _fmi3_engines():
@@ -466,7 +487,9 @@ def build_parser():
     s.set_defaults(func=cmd_reproduce)
     s = sub.add_parser("build", help="build the FMUs (the controller native FMI 2.0 and 3.0 "
                        "and pythonfmu, Manipulator, Reference) and ClosedLoop.ssp")
-    s.add_argument("--out", default=None, metavar="DIR", help="output folder (default build/out)")
+    s.add_argument("--out", default=None, metavar="DIR",
+                   help="output folder (default build/out in a checkout; required when "
+                   "installed; without a C compiler the installed prebuilt files are copied)")
     s.add_argument("--platforms", default=None, metavar="LIST",
                    help="comma-separated platforms of the native FMUs' binaries: "
                         "x86_64-linux (linux64), x86_64-windows (win64), aarch64-linux "
@@ -615,6 +638,9 @@ def main(argv=None):
     except BrokenPipeError:                 # `fxsmc scenarios --show X | head`
         sys.stderr.close()
         return 0
+    except OSError as exc:      # a missing file (resources.MissingFile too), a full disk
+        print(f"fxsmc: {exc}", file=sys.stderr)
+        return 1
     return code or 0
 
 

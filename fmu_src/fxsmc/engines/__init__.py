@@ -7,10 +7,11 @@ fmpy:        the SSP's FMUs in our scripted fmpy master (Gauss-Seidel or Jacobi 
 libcosim:    the SSP run by the Open Simulation Platform's libcosim (Jacobi order).
 omsimulator: the SSP run by OpenModelica's OMSimulator (its fixed-step master oms-ma).
 
-The FMU engines take the SSP (default: build/out/ClosedLoop.ssp, built if needed) and give
-each component the parameter values whose names it has. Each runner imports its engine
-when it runs, so that listing the engines (the CLI's --help) imports none of them; it takes
-every keyword of Engine.run and uses those its engine has (the record refused the rest).
+The FMU engines take the SSP (default: built_ssp(), the packaged one; in a checkout built
+on first use) and give each component the parameter values whose names it has. Each runner
+imports its engine when it runs, so that listing the engines (the CLI's --help) imports
+none of them; it takes every keyword of Engine.run and uses those its engine has (the
+record refused the rest).
 """
 from fxsmc.engines.engine import Engine, EngineError
 
@@ -110,18 +111,17 @@ def same_trace(name):
 
 
 def default_campaign_engine():
-    """The engine campaigns use when none is named: native once its library is built
-    (build/out/libfxsmc_engine.so, by `fxsmc build` or an earlier native run; rebuilt on use
-    when its sources changed), else inprocess. Both give the same trace bit for bit."""
+    """The engine campaigns use when none is named: native once its library is there (an
+    installed wheel's for this platform, or in a checkout build/out's, built by `fxsmc
+    build` or an earlier native run; rebuilt on use when its sources changed), else
+    inprocess. Both give the same trace bit for bit."""
     from fxsmc.fmi import engine_library
-    return "native" if engine_library.library_path().exists() else "inprocess"
+    return "native" if engine_library.available() else "inprocess"
 
 
-def built_ssp(out=None, log=None):
-    """build/out/ClosedLoop.ssp (or in `out`), built first if missing or older than its
-    sources."""
+def built_ssp(log=None):
+    """The SSP the FMU engines run: the installed package's ClosedLoop.ssp, or in a checkout
+    build/out's, built first if missing or older than its sources (one line per file on
+    stderr, or to `log`)."""
     from fxsmc.fmi import build as fmubuild
-    out = fmubuild.DEFAULT_OUT if out is None else out
-    if fmubuild.needs_build(out):
-        fmubuild.build(out, log=log or (lambda s: None))
-    return out / "ClosedLoop.ssp"
+    return fmubuild.packaged(fmubuild.SSP_FILE, log=log)
