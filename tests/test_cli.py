@@ -87,3 +87,18 @@ def test_readme_parameter_table_is_current():
     from fxsmc.parameters import markdown_table
     readme = (Path(__file__).parents[1] / "README.md").read_text()
     assert markdown_table() in readme, "run: fxsmc scenarios --markdown, paste into README"
+
+
+def test_a_checkout_without_a_c_compiler_says_so_in_one_line(monkeypatch, tmp_path, capsys):
+    """A build on first use (here: the FMU engine's SSP) on a machine with no compiler for
+    any platform: one line naming the compilers, exit 1, no traceback, nothing built."""
+    from fxsmc.fmi import build, platforms
+    monkeypatch.setattr(platforms.Platform, "compiler", lambda self: None)
+    monkeypatch.setattr(build, "DEFAULT_OUT", tmp_path / "build-out")
+    for argv in (["simulate", "--scenario", "example1-case1", "--engine", "fmpy", "--out",
+                  str(tmp_path / "o")], ["build"]):
+        assert main(argv) == 1
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "Traceback" not in err
+        assert "no C compiler found (any of gcc, x86_64-w64-mingw32-gcc" in err
+    assert not (tmp_path / "build-out").exists() or not any((tmp_path / "build-out").iterdir())

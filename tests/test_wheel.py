@@ -18,16 +18,16 @@ from pathlib import Path
 
 import pytest
 
-from fxsmc import models, resources
+from fxsmc import engines, models, resources
 from fxsmc.fmi import archive, build, engine_library, platforms
 
 ROOT = Path(__file__).resolve().parents[1]
 REF = ROOT / "tests" / "reference"
 WHEEL = "fxsmc-0.1.0-py3-none-any.whl"
 GOLDEN = REF / "example1-case1.csv"
-# engine -> the tolerances of its order (the Jacobi engines' trace lags by one step)
-ENGINES = {"inprocess": "gauss-seidel", "native": "gauss-seidel", "fmpy": "gauss-seidel",
-           "libcosim": "jacobi", "omsimulator": "jacobi"}
+# engine -> its default order, whose tolerance file it is checked with (the Jacobi
+# engines' trace lags by one step)
+ENGINES = {e.name: e.default_order for e in engines.ENGINES.values()}
 # binaries/ folders each kind of FMU carries (pythonfmu ships its own linux64 and win64)
 FOLDERS = {"native": ("linux64", "win64"),
            "fmi3": ("x86_64-linux", "x86_64-windows", "aarch64-linux"),
@@ -218,8 +218,8 @@ def test_the_wheel_carries_sources_and_every_prebuilt_file(wheels):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("engine", [
-    pytest.param(e, marks=[getattr(pytest.mark, e)] if e in ("libcosim", "omsimulator") else [])
-    for e in ENGINES])
+    pytest.param(e.name, marks=[getattr(pytest.mark, e.name)] if e.module or e.tool else [])
+    for e in engines.ENGINES.values()])
 def test_every_engine_of_the_installed_wheel_matches_the_golden_trace(venv, engine):
     env = {}
     if engine == "omsimulator":

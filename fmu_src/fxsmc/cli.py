@@ -11,6 +11,7 @@ from fxsmc.paper.sampled import check_parameters
 from fxsmc.engines.engine import ORDERS, EngineError
 from fxsmc.engines.trace import SimulationError
 from fxsmc.models import FMI_VERSION, KINDS
+from fxsmc.fmi.platforms import BuildError
 from fxsmc.fmi.ssp import SspError
 
 
@@ -163,12 +164,7 @@ def cmd_build(args):
         if not any(p.fmi2 for p in targets):
             raise UsageError("--platforms: the FMI 2.0 FMU needs x86_64-linux or "
                              "x86_64-windows (FMI 2.0 has no aarch64-linux folder)")
-    elif not platforms.available(log=lambda s: None):
-        if not resources.INSTALLED:
-            print("fxsmc: no C compiler found (any of "
-                  f"{', '.join(p.cc for p in platforms.PLATFORMS)}): a checkout builds its "
-                  "FMUs from source", file=sys.stderr)
-            return 1
+    elif resources.INSTALLED and not platforms.available(log=lambda s: None):
         return _print_paths(fmubuild.copy_prebuilt(out, log=log))
     _print_paths(fmubuild.build(out, log=log, platforms=targets))
 
@@ -632,7 +628,7 @@ def main(argv=None):
     except (SimulationError, ArithmeticError) as exc:   # diverged, overflowed, FMU error
         print(f"fxsmc: {exc}", file=sys.stderr)
         return 1
-    except extras.MissingExtra as exc:      # "sweep needs distributed: pip install ..."
+    except (extras.MissingExtra, BuildError) as exc:   # a missing extra; no C compiler
         print(f"fxsmc: {exc}", file=sys.stderr)
         return 1
     except BrokenPipeError:                 # `fxsmc scenarios --show X | head`

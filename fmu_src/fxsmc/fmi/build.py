@@ -66,7 +66,15 @@ def build(out=DEFAULT_OUT, log=print, platforms=None):
     from fxsmc.fmi import engine_library, platforms as table
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    targets = table.available(log=log) if platforms is None else platforms
+    targets, skipped = platforms, []
+    if targets is None:
+        targets = table.available(log=skipped.append)
+        if not targets:
+            raise table.BuildError("no C compiler found (any of "
+                                   f"{', '.join(p.cc for p in table.PLATFORMS)}): the C FMUs "
+                                   "and the native engine are built from source")
+    for line in skipped:                # a platform left out, when some can be built
+        log(line)
     built = build_python(out, log)
     built.update(native.build_native(out, log=log, targets=targets))
     log(f"build: {SSP_FILE}")

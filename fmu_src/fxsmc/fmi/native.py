@@ -55,14 +55,6 @@ def sources(fmi_version, model=CONTROLLER):
     return files, (md2 if fmi_version == 2 else md3)
 
 
-def compile_dir(tmp, model, fmi_version):
-    """Write one FMU's sources into the folder tmp; returns ({name: bytes}, its XML)."""
-    src, md = sources(fmi_version, model)
-    for n, data in src.items():
-        (tmp / n).write_bytes(data)
-    return src, md
-
-
 def build_native(out, log=print, targets=None, models=MODELS):
     """Compile and pack, for each model, its FMI 2.0 and FMI 3.0 co-simulation FMUs (kinds
     native and fmi3 of fxsmc.models) into `out`, with a
@@ -80,7 +72,7 @@ def build_native(out, log=print, targets=None, models=MODELS):
             name = model.fmu_file(kind)[:-len(".fmu")]
             these = [p for p in targets if p.folder(fmi_version)]
             if not these:
-                raise RuntimeError(f"{name}: none of the platforms "
+                raise platforms.BuildError(f"{name}: none of the platforms "
                                    f"{', '.join(p.name for p in targets)} exists in FMI "
                                    f"{fmi_version}.0")
             log(f"build: {name}.fmu (FMI {fmi_version}.0, native: "

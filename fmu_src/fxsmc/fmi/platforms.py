@@ -26,6 +26,10 @@ WINEPREFIX = (resources.SOURCE_ROOT / "build" / "wine" / "prefix" if not resourc
               else Path.home() / ".wine-fxsmc")
 
 
+class BuildError(RuntimeError):
+    """A C build that cannot be done: no compiler for a platform, or the compiler failed."""
+
+
 @dataclass(frozen=True)
 class Platform:
     name: str               # the FMI 3.0 platform tuple, also the name `--platforms` takes
@@ -139,7 +143,7 @@ def resolve(names):
 def available(names=None, log=print):
     """The platforms to build: those named (all by default) whose compiler is found; one
     line to `log` for each one skipped, naming the missing compiler. Asking for one by name
-    that cannot be built is an error (RuntimeError)."""
+    that cannot be built is an error (BuildError)."""
     wanted = PLATFORMS if names is None else resolve(names)
     out = []
     for p in wanted:
@@ -148,7 +152,7 @@ def available(names=None, log=print):
         elif names is None:
             log(f"build: skipping platform {p.name}: compiler {p.cc} not found")
         else:
-            raise RuntimeError(f"platform {p.name}: compiler {p.cc} not found")
+            raise BuildError(f"platform {p.name}: compiler {p.cc} not found")
     return out
 
 
@@ -164,9 +168,9 @@ def compile_shared(platform, src_dir, c_files, out_path, include_dirs=(), public
     try:
         subprocess.run(cmd, cwd=src_dir, check=True, capture_output=True, text=True)
     except FileNotFoundError:
-        raise RuntimeError(f"platform {platform.name}: compiler {platform.cc} not found") from None
+        raise BuildError(f"platform {platform.name}: compiler {platform.cc} not found") from None
     except subprocess.CalledProcessError as exc:
-        raise RuntimeError(f"{platform.cc} failed for {platform.name}:\n{exc.stderr}") from None
+        raise BuildError(f"{platform.cc} failed for {platform.name}:\n{exc.stderr}") from None
 
 
 def compile_executable(platform, c_file, out_path, include_dirs=()):
@@ -176,7 +180,9 @@ def compile_executable(platform, c_file, out_path, include_dirs=()):
            "-o", str(out_path), *platform.host_ldflags]
     try:
         subprocess.run(cmd, check=True, capture_output=True, text=True)
+    except FileNotFoundError:
+        raise BuildError(f"platform {platform.name}: compiler {platform.cc} not found") from None
     except subprocess.CalledProcessError as exc:
-        raise RuntimeError(f"{platform.cc} failed for the C host ({platform.name}):\n"
-                           f"{exc.stderr}") from None
+        raise BuildError(f"{platform.cc} failed for the C host ({platform.name}):\n"
+                         f"{exc.stderr}") from None
     return out_path
