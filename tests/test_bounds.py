@@ -1,8 +1,8 @@
 """Theorem bounds and their condition flags."""
 import pytest
 
-from fxsmc.paper import bounds
 from fxsmc import scenarios
+from fxsmc.paper import bounds
 from fxsmc.paper.functions import xi_gains
 
 

@@ -4,11 +4,11 @@ import math
 
 import pytest
 
-from fxsmc.results import metrics
 from fxsmc import scenarios
 from fxsmc.engines import inprocess as simulate
 from fxsmc.paper.controllers import Discontinuous, Li, Liu, Proposed, saturate
-from fxsmc.paper.functions import Phi, Xi, sig
+from fxsmc.paper.functions import Phi, sig, Xi
+from fxsmc.results import metrics
 
 STATES = [(-1.0, -1.0), (-0.3, 0.4), (-0.07, -0.2), (0.2, 0.9), (0.7, -0.5), (1.8, 0.3),
           (-2.5, 1.2)]

@@ -8,8 +8,8 @@ from fmpy.validation import validate_fmu
 
 from conftest import fmu_key
 from fxsmc import models, scenarios
-from fxsmc.fmi import crosscheck
 from fxsmc.engines import inprocess as simulate
+from fxsmc.fmi import crosscheck
 from fxsmc.results import traces
 
 

@@ -13,7 +13,7 @@ from fxsmc import engines, scenarios
 from fxsmc.campaigns import campaign, tune
 from fxsmc.cli import build_parser, main
 from fxsmc.engines import inprocess, omsimulator
-from fxsmc.engines.engine import ORDERS, EngineError
+from fxsmc.engines.engine import EngineError, ORDERS
 from fxsmc.engines.trace import COLUMNS
 from fxsmc.models import FMI_VERSION, KINDS
 from test_native_plant import assert_same_trace

@@ -14,12 +14,12 @@ from fmpy.validation import validate_fmu
 
 from conftest import fmu_key
 from fxsmc import engines, models, parameters, scenarios
-from fxsmc.fmi import build
-from fxsmc.results import metrics
 from fxsmc.engines import inprocess as simulate
-from fxsmc.engines.fmpy_master import Unit, component_parameters
+from fxsmc.engines.fmpy_master import component_parameters, Unit
 from fxsmc.engines.trace import COLUMNS, FmuError
+from fxsmc.fmi import build
 from fxsmc.paper.sampled import SampledController
+from fxsmc.results import metrics
 
 CTRL_INPUTS = ["q", "qd", "q_ref", "qd_ref", "qdd_ref", "f", "u_applied"]
 CTRL_OUTPUTS = ["u", "S", "e1", "e2", "d_hat"]

@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from fxsmc.paper.functions import InvalidConstant, Phi, Xi, phi_gains, xi_gains
+from fxsmc.paper.functions import InvalidConstant, Phi, phi_gains, Xi, xi_gains
 
 
 def test_xi_gains_closed_form():

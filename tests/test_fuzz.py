@@ -21,8 +21,7 @@ from pathlib import Path
 
 import pytest
 from fxsmc import models
-from fxsmc.fmi import platforms
-from fxsmc.fmi import native
+from fxsmc.fmi import native, platforms
 
 # Every test compiles and runs the fuzzer under the sanitizers.
 pytestmark = [pytest.mark.slow, pytest.mark.sanitizers]

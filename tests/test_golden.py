@@ -7,10 +7,10 @@ import os
 
 import pytest
 
-from fxsmc.results import golden, traces
 from fxsmc import scenarios
 from fxsmc.engines import inprocess as simulate
 from fxsmc.engines.trace import COLUMNS
+from fxsmc.results import golden, traces
 
 REF = os.path.join(os.path.dirname(__file__), "reference")
 SIGNALS = [c for c in COLUMNS if c != "time"]

@@ -109,7 +109,7 @@ def test_the_toy_is_a_valid_fmu_of_its_descriptor(toy_fmus):
             "tau": "s", "y0": "rad", "u": "rad", "y": "rad"}
     with zipfile.ZipFile(toy_fmus["Lag-native"]) as z:
         assert {"sources/model.c", "sources/model_api.h", "sources/lag_variables.h",
-                f"binaries/linux64/Lag.so"} <= set(z.namelist())
+                "binaries/linux64/Lag.so"} <= set(z.namelist())
 
 
 @pytest.mark.slow

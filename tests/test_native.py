@@ -20,19 +20,14 @@ from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
 from conftest import fmu_key, require_tool
-from fxsmc.fmi import model_description as descriptions
-from fxsmc.fmi import host as c_host
-from fxsmc.fmi import platforms
-from fxsmc import resources
-from fxsmc import models
-from fxsmc.fmi import native
-from fxsmc import parameters, scenarios
+from fxsmc import models, parameters, resources, scenarios
 from fxsmc.engines import inprocess as simulate
-from fxsmc.results import validate
-from fxsmc.paper.plant import manipulator, reference, sensor
 from fxsmc.engines.fmpy_master import Unit
 from fxsmc.engines.trace import COLUMNS, FmuError, steps
+from fxsmc.fmi import host as c_host, model_description as descriptions, native, platforms
+from fxsmc.paper.plant import manipulator, reference, sensor
 from fxsmc.paper.sampled import SampledController
+from fxsmc.results import validate
 
 HERE = Path(__file__).parent
 INPUTS = ["q", "qd", "q_ref", "qd_ref", "qdd_ref", "f", "u_applied"]

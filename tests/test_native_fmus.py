@@ -14,12 +14,10 @@ import pytest
 from fmpy.validation import validate_fmu
 
 from conftest import fmu_key
-from fxsmc import models
-from fxsmc.fmi import native
-from fxsmc import parameters, scenarios
-from fxsmc.paper import plant
+from fxsmc import models, scenarios
 from fxsmc.engines.fmpy_master import Unit
 from fxsmc.engines.trace import FmuError
+from fxsmc.paper import plant
 
 PLANT_FMUS = {kind: fmu_key(models.MANIPULATOR, kind) for kind in models.KINDS}
 REFERENCE_FMUS = {kind: fmu_key(models.REFERENCE, kind) for kind in models.KINDS}

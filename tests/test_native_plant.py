@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from fxsmc import engines, parameters, scenarios
-from fxsmc.engines import native as ne, inprocess as simulate
-from fxsmc.paper.plant import Disturbance, Manipulator, Reference, Sensor
+from fxsmc.engines import inprocess as simulate, native as ne
 from fxsmc.engines.trace import Diverged, SimulationError
+from fxsmc.paper.plant import Disturbance, Manipulator, Reference, Sensor
 
 D = ctypes.c_double
 

@@ -3,9 +3,9 @@ import math
 
 import pytest
 
-from fxsmc.paper import bounds
 from fxsmc import scenarios
 from fxsmc.engines import inprocess as simulate
+from fxsmc.paper import bounds
 from fxsmc.paper.observer import Observer
 from fxsmc.paper.plant import Disturbance, Manipulator
 

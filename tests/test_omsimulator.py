@@ -13,11 +13,11 @@ import pytest
 
 from conftest import require_tool
 from fxsmc import engines, scenarios
+from fxsmc.cli import main
+from fxsmc.engines import omsimulator
 from fxsmc.engines.trace import COLUMNS
 from fxsmc.fmi import ssp
 from fxsmc.results import traces, validate
-from fxsmc.cli import main
-from fxsmc.engines import omsimulator
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 REF = os.path.join(ROOT, "tests", "reference")

@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from fxsmc.paper.plant import Disturbance, Manipulator, Reference, _rk4
+from fxsmc.paper.plant import _rk4, Disturbance, Manipulator, Reference
 
 
 def test_rk4_is_fourth_order():

@@ -17,11 +17,9 @@ from fmpy import extract
 from fmpy.validation import validate_fmu
 
 from conftest import require_tool
-from fxsmc import models
-from fxsmc.fmi import host as c_host
-from fxsmc import cli
-from fxsmc.fmi import native, platforms
+from fxsmc import cli, models
 from fxsmc.engines.trace import COLUMNS
+from fxsmc.fmi import host as c_host, native, platforms
 
 FMI2, FMI3 = models.CONTROLLER.fmu_file("native")[:-4], models.CONTROLLER.fmu_file("fmi3")[:-4]
 FOREIGN = [p for p in platforms.PLATFORMS if p is not platforms.NATIVE]

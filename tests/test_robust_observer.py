@@ -6,12 +6,12 @@ import math
 
 import pytest
 
-from fxsmc.campaigns import campaign, studies
 from fxsmc import parameters, scenarios
+from fxsmc.campaigns import campaign, studies
 from fxsmc.engines import inprocess as simulate
 from fxsmc.paper.observer import LEVANT_LAMBDA0, Observer
-from fxsmc.parameters import ParameterError
 from fxsmc.paper.sampled import check_parameters
+from fxsmc.parameters import ParameterError
 from test_native import (FmuError, controller, drive, fmu_parameters, library,  # noqa: F401
                          native_fmus, random_inputs)
 

@@ -8,13 +8,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fxsmc import models
-from fxsmc import engines, scenarios
+from fxsmc import engines, models, scenarios
+from fxsmc.cli import main
 from fxsmc.engines import inprocess as simulate
 from fxsmc.engines.trace import COLUMNS
 from fxsmc.fmi import ssp
 from fxsmc.results import traces, validate
-from fxsmc.cli import main
 
 ROOT = Path(__file__).parents[1]
 REF = ROOT / "tests" / "reference"

@@ -6,9 +6,9 @@ import shutil
 
 import pytest
 
-from fxsmc.paper import bounds
 from fxsmc.campaigns import campaign, tune
 from fxsmc.cli import main
+from fxsmc.paper import bounds
 
 SHORT = {"stop": 0.5}            # short loops: the search logic is what is tested
 

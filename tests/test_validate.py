@@ -5,10 +5,10 @@ import numpy as np
 import pytest
 
 from fxsmc import scenarios
+from fxsmc.cli import main
 from fxsmc.engines import inprocess as simulate
 from fxsmc.engines.trace import COLUMNS
 from fxsmc.results import traces, validate
-from fxsmc.cli import main
 
 
 def write(path, t, **cols):

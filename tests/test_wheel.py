@@ -6,7 +6,6 @@ holding only that virtualenv's bin/ (no gcc, no cc), every engine matches the go
 script prints what the README says. Plus the fast checks of the pieces (platform of this
 interpreter, reproducible archives, one line for a missing file)."""
 import ctypes
-import json
 import os
 import re
 import shutil

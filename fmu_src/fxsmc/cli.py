@@ -4,15 +4,15 @@ import json
 import os
 import sys
 
-from fxsmc.paper import bounds
 from fxsmc import engines, extras, parameters, scenarios
-from fxsmc.parameters import ParameterError
-from fxsmc.paper.sampled import check_parameters
-from fxsmc.engines.engine import ORDERS, EngineError
+from fxsmc.engines.engine import EngineError, ORDERS
 from fxsmc.engines.trace import SimulationError
-from fxsmc.models import FMI_VERSION, KINDS
 from fxsmc.fmi.platforms import BuildError
 from fxsmc.fmi.ssp import SspError
+from fxsmc.models import FMI_VERSION, KINDS
+from fxsmc.paper import bounds
+from fxsmc.paper.sampled import check_parameters
+from fxsmc.parameters import ParameterError
 
 
 class UsageError(Exception):

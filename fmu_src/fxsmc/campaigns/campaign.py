@@ -24,9 +24,9 @@ import sys
 import time
 from dataclasses import dataclass
 
-from fxsmc.results import metrics
 from fxsmc import engines, extras, parameters, scenarios
 from fxsmc.paper.sampled import check_parameters
+from fxsmc.results import metrics
 
 METRIC_COLUMNS = ["IAE", "ISE", "peak_u", "u_total_variation", "d_error_rms"] + [
     f"settling_{b:g}" for b in metrics.BANDS] + ["reach_time_S"]

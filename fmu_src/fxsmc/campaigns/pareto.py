@@ -12,12 +12,12 @@ import csv
 import math
 import os
 
-from fxsmc.paper import bounds
-from fxsmc.results import metrics, plots
 from fxsmc import scenarios
-from fxsmc.engines import inprocess as simulate
 from fxsmc.campaigns import tune
+from fxsmc.engines import inprocess as simulate
+from fxsmc.paper import bounds
 from fxsmc.paper.functions import Phi
+from fxsmc.results import metrics, plots
 
 SCENARIO = "example1-case1"
 CAPS = (50.0, 100.0, 139.0, 175.0, 208.0, 250.0, 400.0, 700.0, 1000.0, 2000.0, 5000.0,

@@ -1,12 +1,12 @@
 """`fxsmc reproduce`: Examples 1 and 2 run by the in-process engine, beside the paper."""
 import os
 
-from fxsmc.paper import bounds
-from fxsmc.results import metrics, plots
 from fxsmc import scenarios
 from fxsmc.engines import inprocess as simulate
+from fxsmc.paper import bounds
 from fxsmc.paper.functions import Phi, xi_gains
 from fxsmc.paper.plant import Disturbance
+from fxsmc.results import metrics, plots
 
 # What the paper prints (section 4).
 PAPER_CONVERGENCE = {"example1-case1": 0.62, "example1-case2": 0.66, "example1-case3": 0.71,

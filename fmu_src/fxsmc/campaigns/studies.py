@@ -15,11 +15,11 @@ import math
 import os
 from collections import defaultdict
 
-from fxsmc.paper import bounds
-from fxsmc.campaigns import campaign
-from fxsmc.results import plots
 from fxsmc import scenarios
+from fxsmc.campaigns import campaign
+from fxsmc.paper import bounds
 from fxsmc.paper.plant import Disturbance
+from fxsmc.results import plots
 
 STUDIES = {
     "fixed-time": dict(

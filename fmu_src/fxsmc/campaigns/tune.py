@@ -27,10 +27,10 @@ import os
 from contextlib import ExitStack
 from dataclasses import asdict, dataclass, field
 
-from fxsmc.paper import bounds
-from fxsmc.campaigns import campaign
-from fxsmc.results import metrics
 from fxsmc import engines, extras, parameters, scenarios
+from fxsmc.campaigns import campaign
+from fxsmc.paper import bounds
+from fxsmc.results import metrics
 
 # The search when no --vary is given: the proposed law's gains (3.24)/(3.25).
 DEFAULT_RANGES = {"lambda1": (0.1, 100.0), "lambda2": (0.1, 100.0), "sigma": (0.01, 0.99),

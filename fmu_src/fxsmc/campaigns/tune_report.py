@@ -7,9 +7,9 @@ re-checked on, so that `fxsmc simulate --ssp PATH --parameter-set best` runs it.
 import math
 import os
 
-from fxsmc.paper import bounds
-from fxsmc.fmi import ssp
 from fxsmc.campaigns import tune
+from fxsmc.fmi import ssp
+from fxsmc.paper import bounds
 from fxsmc.results import plots
 
 SET_NAME = "best"

@@ -11,8 +11,7 @@ get of its outputs, through buffers allocated once.
 import numpy as np
 
 from fxsmc import parameters
-from fxsmc.engines.trace import (COLUMNS, SAMPLED_AFTER_STEP, TRACE, Diverged, FmuError,
-                                 steps)
+from fxsmc.engines.trace import COLUMNS, Diverged, FmuError, SAMPLED_AFTER_STEP, steps, TRACE
 
 GAUSS_SEIDEL_FIRST = ("controller", "plant")       # then every other component
 _EXTRACTED = {}        # FMU path -> (model description, unzip directory): unpack once

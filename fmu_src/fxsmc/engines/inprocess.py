@@ -10,9 +10,9 @@ reproduce this loop bit for bit.
 """
 import numpy as np
 
+from fxsmc.engines.trace import COLUMNS, Diverged, INPUT_COLUMNS, steps
 from fxsmc.paper.plant import manipulator, reference, sensor
 from fxsmc.paper.sampled import SampledController
-from fxsmc.engines.trace import COLUMNS, INPUT_COLUMNS, Diverged, steps
 
 
 def run(values, progress=None):

@@ -15,8 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
+from fxsmc.engines.trace import COLUMNS, SAMPLED_AFTER_STEP, SimulationError, steps, TRACE
 from fxsmc.fmi import ssp
-from fxsmc.engines.trace import COLUMNS, SAMPLED_AFTER_STEP, TRACE, SimulationError, steps
 
 def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=None,
         plant_fmu=None):

@@ -14,9 +14,9 @@ import functools
 
 import numpy as np
 
-from fxsmc.fmi import engine_library as cbuild, model_description
 from fxsmc import parameters
-from fxsmc.engines.trace import COLUMNS, INPUT_COLUMNS, Diverged, SimulationError, steps
+from fxsmc.engines.trace import COLUMNS, Diverged, INPUT_COLUMNS, SimulationError, steps
+from fxsmc.fmi import engine_library as cbuild, model_description
 
 
 class FxDisturbance(ctypes.Structure):

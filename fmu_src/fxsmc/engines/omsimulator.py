@@ -33,9 +33,9 @@ from pathlib import Path
 import numpy as np
 
 from fxsmc import resources
-from fxsmc.fmi import ssp
 from fxsmc.engines import get
-from fxsmc.engines.trace import COLUMNS, SAMPLED_AFTER_STEP, TRACE, SimulationError, steps
+from fxsmc.engines.trace import COLUMNS, SAMPLED_AFTER_STEP, SimulationError, steps, TRACE
+from fxsmc.fmi import ssp
 
 ROOT = resources.SOURCE_ROOT         # the checkout (shared/ is beside it or above)
 # ../shared beside the checkout (CI), or beside a folder above it (a git worktree).

@@ -2,8 +2,8 @@
 their texts, GUID and instantiation token), from the same variables as its XML; and the
 header a C host includes to drive the plant and the reference beside the controller."""
 from fxsmc import __version__, parameters
-from fxsmc.fmi.model_description import (_real, model_description_fmi2, model_description_fmi3,
-                           time_variable, variables)
+from fxsmc.fmi.model_description import (_real, model_description_fmi2,
+                                         model_description_fmi3, time_variable, variables)
 from fxsmc.models import CONTROLLER, MANIPULATOR, REFERENCE
 
 

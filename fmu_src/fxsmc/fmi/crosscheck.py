@@ -17,8 +17,8 @@ from pathlib import Path
 import numpy as np
 
 from fxsmc import __version__, scenarios
-from fxsmc.models import CONTROLLER
 from fxsmc.engines import inprocess as simulate
+from fxsmc.models import CONTROLLER
 
 MODEL = "FixedTimeSMC"
 SCENARIO = "example1-case1"

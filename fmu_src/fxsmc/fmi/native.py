@@ -12,8 +12,8 @@ from pathlib import Path
 from fxsmc import resources
 from fxsmc.fmi import archive, platforms
 from fxsmc.fmi.c_header import variable_header
-from fxsmc.fmi.model_description import (FRONT, build_description_fmi3, c_sources, model_description_fmi2,
-                           model_description_fmi3)
+from fxsmc.fmi.model_description import (build_description_fmi3, c_sources, FRONT,
+                                         model_description_fmi2, model_description_fmi3)
 from fxsmc.models import CONTROLLER, FMI_VERSION, MODELS
 
 GLUE = "fmu_src/glue"                   # the shared FMI glue, relative to the source root

@@ -8,7 +8,7 @@ Per-step code: plain floats and `math` only.
 """
 import math
 
-from fxsmc.paper.functions import InvalidConstant, Phi, Xi, power, sig
+from fxsmc.paper.functions import InvalidConstant, Phi, power, sig, Xi
 
 
 class Proposed:

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 from fxsmc.paper.controllers import make_law, saturate
 from fxsmc.paper.observer import Observer
-from fxsmc.parameters import ParameterError, component
+from fxsmc.parameters import component, ParameterError
 
 
 @dataclass

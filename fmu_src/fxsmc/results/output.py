@@ -3,8 +3,8 @@ import json
 import os
 
 from fxsmc import extras
-from fxsmc.results import metrics, plots, traces
 from fxsmc.engines.trace import COLUMNS
+from fxsmc.results import metrics, plots, traces
 
 FILES = ("trace.csv", "metrics.json", "plot.png")
 
