@@ -256,6 +256,4 @@ def figure(path, points, free, held, others):
     ax.set_title("Example 1, case 1: IAE against peak |u| (fxsmc study pareto)")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    plots.save(fig, path)

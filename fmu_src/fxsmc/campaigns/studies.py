@@ -91,9 +91,7 @@ def summary(out, rows, varies, title="sweep", engine=None):
                                                                       1e-300) > 100:
                     ax[i, j].set_xscale("log")
                 ax[i, j].grid(True, alpha=0.3)
-        fig.tight_layout()
-        fig.savefig(os.path.join(out, "metrics.png"), dpi=100)
-        plt.close(fig)
+        plots.save(fig, os.path.join(out, "metrics.png"), dpi=100)
         lines.append("![metrics against the varied parameters](metrics.png)\n")
     with open(os.path.join(out, "summary.md"), "w") as fh:
         fh.write("\n".join(lines))
@@ -157,9 +155,7 @@ def fixed_time_figure(out, rows):
     ax[0].set_ylabel("time [s]")
     ax[0].legend(fontsize=6, loc="lower right", ncol=2)
     fig.suptitle("Fixed-time property: times against the initial error (h = 1 ms)")
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "fixed-time.png"), dpi=110)
-    plt.close(fig)
+    plots.save(fig, os.path.join(out, "fixed-time.png"))
     return facts
 
 
@@ -192,9 +188,7 @@ def robustness_figure(out, rows):
         ax[j].grid(True, alpha=0.3)
     fig.suptitle("Robustness: ±30 % plant mismatch, disturbance ×0.5–2, measurement noise, "
                  "control period (failed runs are left out of the boxes)")
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "robustness.png"), dpi=110)
-    plt.close(fig)
+    plots.save(fig, os.path.join(out, "robustness.png"))
     return facts
 
 
@@ -232,9 +226,7 @@ def tradeoff_figure(out, rows):
     ax.set_title("Tuning trade-off of the proposed law (grid over λ1, λ2, k3, γ)")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "tradeoff.png"), dpi=110)
-    plt.close(fig)
+    plots.save(fig, os.path.join(out, "tradeoff.png"))
     best = min(ok, key=lambda r: _num(r["IAE"])) if ok else None
     return {"runs": len(rows), "ok": len(ok), "conditions_hold": sum(held),
             "best_IAE": {k: best[k] for k in ("lambda1", "lambda2", "k3", "gamma", "IAE",
@@ -434,6 +426,4 @@ def noise_figure(out, grid, cells, facts):
     ax[0, 0].legend(fontsize=6, loc="best")
     fig.suptitle(f"Noise: sigma_q = {sq:g} rad, sigma_qd = {facts['target']['noise_qd']:g} "
                  f"rad/s, mean over {grid['seeds']} seeds (labels: tau [s] or L [rad/s3])")
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "noise.png"), dpi=110)
-    plt.close(fig)
+    plots.save(fig, os.path.join(out, "noise.png"))

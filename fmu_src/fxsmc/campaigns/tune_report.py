@@ -72,9 +72,7 @@ def convergence_figure(path, problem, rows):
     ax.set_title(f"fxsmc tune {problem.scenario}: {problem.objective}" + _constraints(problem))
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    plots.save(fig, path, dpi=100)
 
 
 def _constraints(problem):

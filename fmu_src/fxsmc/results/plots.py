@@ -16,6 +16,13 @@ def pyplot(what="a figure"):
     return _pyplot
 
 
+def save(fig, path, dpi=110):
+    """Lay out, write to `path` (PNG) and close a figure."""
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    pyplot().close(fig)
+
+
 def trace_figure(path, trace, title=""):
     """e1 and e2, S, u, d against d_hat: what the paper's figures 1-2 show."""
     plt = pyplot()
@@ -33,9 +40,7 @@ def trace_figure(path, trace, title=""):
     ax[-1].set_xlabel("time [s]")
     if title:
         ax[0].set_title(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save(fig, path)
 
 
 def comparison_figure(path, runs, signals, title="", xlim=None):
@@ -55,6 +60,4 @@ def comparison_figure(path, runs, signals, title="", xlim=None):
         ax[-1].set_xlim(*xlim)
     if title:
         ax[0].set_title(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save(fig, path)

@@ -169,6 +169,4 @@ def plot_failure(path, r, result_name, reference_name):
     for a in ax:
         a.grid(True, alpha=0.3)
         a.legend(loc="best", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    plots.save(fig, path)
