@@ -608,8 +608,8 @@ def build_parser():
                            "in order, then run the rest")
     s = sub.add_parser("golden", help="write the golden reference trace of every scenario "
                        "(in-process engine) with its options file")
-    s.add_argument("--out", default="tests/reference", metavar="DIR",
-                   help="output folder (default tests/reference)")
+    s.add_argument("--out", required=True, metavar="DIR",
+                   help="output folder (this project's are in tests/reference)")
     s.add_argument("--every", type=int, default=10, metavar="N",
                    help="keep every N-th control step (default 10)")
     s.set_defaults(func=cmd_golden)
