@@ -1,6 +1,8 @@
 """Figures of closed-loop traces (matplotlib, drawn off-screen to PNG). matplotlib is the
 'plots' extra: imported on the first figure, not with the package, so the commands that
 draw nothing run without it and start faster."""
+import textwrap
+
 from fxsmc import extras
 
 _pyplot = None
@@ -38,8 +40,8 @@ def trace_figure(path, trace, title=""):
         a.grid(True, alpha=0.3)
         a.legend(loc="upper right")
     ax[-1].set_xlabel("time [s]")
-    if title:
-        ax[0].set_title(title)
+    if title:                   # wrapped: an FMU run's title names engine, order and FMUs
+        ax[0].set_title("\n".join(textwrap.wrap(title, 80)))
     save(fig, path)
 
 
