@@ -9,7 +9,7 @@ from fmpy.validation import validate_fmu
 from conftest import fmu_key
 from fxsmc import models, scenarios
 from fxsmc.engines import inprocess as simulate
-from fxsmc.fmi import crosscheck
+from fxsmc.results import crosscheck
 from fxsmc.results import traces
 
 

@@ -245,7 +245,7 @@ def _tube_plot(args, r):
 
 def cmd_crosscheck(args):
     import fxsmc
-    from fxsmc.fmi import crosscheck
+    from fxsmc.results import crosscheck
     fmu = fxsmc.fmu_path("FixedTimeSMC", args.controller_fmu)
     folder = crosscheck.export(args.out, fmu, log=lambda s: print(s, file=sys.stderr))
     print(folder)
