@@ -148,11 +148,11 @@ def cmd_reproduce(args):
 def cmd_build(args):
     from pathlib import Path
     from fxsmc import resources
-    from fxsmc.fmi import build as fmubuild, platforms
+    from fxsmc.fmi import build, platforms
     if args.out is None and resources.INSTALLED:
         raise UsageError("give --out DIR: an installed fxsmc is not written into (its "
                          "prebuilt FMUs are fxsmc.fmu_path(), fxsmc.ssp_path())")
-    out = Path(args.out) if args.out else fmubuild.DEFAULT_OUT
+    out = Path(args.out) if args.out else build.DEFAULT_OUT
     def log(line):
         print(line, file=sys.stderr)
     targets = None                      # every platform whose compiler is found
@@ -165,8 +165,8 @@ def cmd_build(args):
             raise UsageError("--platforms: the FMI 2.0 FMU needs x86_64-linux or "
                              "x86_64-windows (FMI 2.0 has no aarch64-linux folder)")
     elif resources.INSTALLED and not platforms.available(log=lambda s: None):
-        return _print_paths(fmubuild.copy_prebuilt(out, log=log))
-    _print_paths(fmubuild.build(out, log=log, platforms=targets))
+        return _print_paths(build.copy_prebuilt(out, log=log))
+    _print_paths(build.build(out, log=log, platforms=targets))
 
 
 def _print_paths(built):

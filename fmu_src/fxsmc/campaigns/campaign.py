@@ -340,7 +340,7 @@ def scale_benchmark(n_runs=20, scenario="example1-case1", log=print, native_runs
     cluster start-up not counted."""
     d = _distributed()
     Client, LocalCluster, wait = d.Client, d.LocalCluster, d.wait
-    from fxsmc.fmi import engine_library as cbuild
+    from fxsmc.fmi import engine_library
     from fxsmc.engines import built_ssp
     plan = [{"q0": -1.0 - 0.01 * i} for i in range(n_runs)]
     result = {"runs": n_runs, "scenario": scenario}
@@ -351,7 +351,7 @@ def scale_benchmark(n_runs=20, scenario="example1-case1", log=print, native_runs
     result["serial_runs_per_s"] = n_runs / serial
     log(f"bench campaign: serial {n_runs / serial:.2f} runs/s")
     ssp = str(built_ssp())
-    library = str(cbuild.ensure(log=log))
+    library = str(engine_library.ensure(log=log))
     native_plan = [{"q0": -1.0 - 0.01 * i} for i in range(native_runs or 20 * n_runs)]
     for workers, engine, runs_ in ((1, "inprocess", plan), (2, "inprocess", plan),
                                    (2, "fmpy", plan), (2, "native", native_plan)):

@@ -123,5 +123,5 @@ def built_ssp(log=None):
     """The SSP the FMU engines run: the installed package's ClosedLoop.ssp, or in a checkout
     build/out's, built first if missing or older than its sources (one line per file on
     stderr, or to `log`)."""
-    from fxsmc.fmi import build as fmubuild
-    return fmubuild.packaged(fmubuild.SSP_FILE, log=log)
+    from fxsmc.fmi import build
+    return build.packaged(build.SSP_FILE, log=log)

@@ -16,7 +16,7 @@ import numpy as np
 
 from fxsmc import parameters
 from fxsmc.engines.trace import COLUMNS, Diverged, INPUT_COLUMNS, SimulationError, steps
-from fxsmc.fmi import engine_library as cbuild, model_description
+from fxsmc.fmi import engine_library, model_description
 
 
 class FxDisturbance(ctypes.Structure):
@@ -95,9 +95,9 @@ def library(out=None, path=None):
     one the campaign built), else the one in `out` (default build/out), built if missing or
     stale."""
     if path is None:
-        path = str(cbuild.library_path(out))
+        path = str(engine_library.library_path(out))
         if path not in _LIB:
-            cbuild.ensure(out)
+            engine_library.ensure(out)
     path = str(path)
     if path not in _LIB:
         lib = ctypes.CDLL(path)
