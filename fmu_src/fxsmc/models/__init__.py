@@ -5,9 +5,10 @@ modelIdentifier and the pythonfmu face's class), its element in the SSP, its par
 (the rows of the one table, fxsmc.parameters.TABLE, whose component it owns), its inputs and
 outputs (start value, unit, description), which parameters are tunable, and its folder:
 the model's C (`model.c` over the glue's contract, fmu_src/glue/model_api.h, plus any
-physics files) and its pythonfmu face (`<name>.py`). Both modelDescription writers, the C variable header,
-the faces, the SSP's components and connectors, the builds, the native engine and the
-parity tests read these records; `fmu_file` is the one place an FMU file is named.
+physics files) and its pythonfmu face (`<name>.py`). Both modelDescription writers, the C
+variable header, the faces, the SSP's components and connectors, the builds, the native
+engine and the parity tests read these records; `fmu_file` is the one place an FMU file is
+named.
 
 A new model is its folder and one entry in MODELS.
 """
@@ -70,16 +71,9 @@ class Model:
     def native_description(self):
         return self.description + "; native C99"
 
-    def signal(self, name):
-        return next(s for s in self.inputs + self.outputs if s.name == name)
-
 
 def _rows(*components):
     return tuple(p for p in TABLE if p.component in components)
-
-
-def _controller_rows():
-    return _rows("controller", "observer")
 
 
 def _law_names_header():
@@ -100,26 +94,29 @@ CONTROLLER = Model(
     "FixedTimeSMC", "controller", "fmu_src/controller",
     "Fixed-time sliding-mode controller with a fixed-time disturbance observer (Chen & "
     "Krasnov 2025, corrected), sampled at every communication point",
-    _controller_rows(),
+    _rows("controller", "observer"),
     inputs=(
-    Signal("q", 0.0, "rad", "measured position x1 = q at this communication point"),
-    Signal("qd", 0.0, "rad/s", "measured velocity x2 = q' at this communication point"),
-    Signal("q_ref", 0.0, "rad", "reference position x_r"),
-    Signal("qd_ref", 0.0, "rad/s", "reference velocity x_r'"),
-    Signal("qdd_ref", 0.0, "rad/s2", "reference acceleration x_r''"),
-    Signal("f", 0.0, "rad/s2", "known dynamics f(t, x) of (2.2), x2' = f + b*u + d; for the "
-     "manipulator connect the plant's f_nominal"),
-    Signal("u_applied", 0.0, "N.m", "the u the plant integrated over the last step (connect the "
-     "plant's u_applied; needed in Jacobi order or with actuator limits). Never set during "
-     "stepping: the observer assumes the controller's own last u was applied"),
+        Signal("q", 0.0, "rad", "measured position x1 = q at this communication point"),
+        Signal("qd", 0.0, "rad/s", "measured velocity x2 = q' at this communication point"),
+        Signal("q_ref", 0.0, "rad", "reference position x_r"),
+        Signal("qd_ref", 0.0, "rad/s", "reference velocity x_r'"),
+        Signal("qdd_ref", 0.0, "rad/s2", "reference acceleration x_r''"),
+        Signal("f", 0.0, "rad/s2", "known dynamics f(t, x) of (2.2), x2' = f + b*u + d; for "
+                                   "the manipulator connect the plant's f_nominal"),
+        Signal("u_applied", 0.0, "N.m", "the u the plant integrated over the last step "
+                                        "(connect the plant's u_applied; needed in Jacobi "
+                                        "order or with actuator limits). Never set during "
+                                        "stepping: the observer assumes the controller's own "
+                                        "last u was applied"),
     ),
     outputs=(
-    Signal("u", 0.0, "N.m", "control input, to hold until the next communication point"),
-    Signal("S", 0.0, "rad/s", "sliding variable of the chosen law ((3.24) for proposed)"),
-    Signal("e1", 0.0, "rad", "position error e1 = q - q_ref"),
-    Signal("e2", 0.0, "rad/s", "velocity error e2 = qd - qd_ref"),
-    Signal("d_hat", 0.0, "rad/s2", "observer estimate (3.20) of the lumped disturbance d of (2.2) "
-     "(for the manipulator: disturbance torque / m, plus model mismatch)"),
+        Signal("u", 0.0, "N.m", "control input, to hold until the next communication point"),
+        Signal("S", 0.0, "rad/s", "sliding variable of the chosen law ((3.24) for proposed)"),
+        Signal("e1", 0.0, "rad", "position error e1 = q - q_ref"),
+        Signal("e2", 0.0, "rad/s", "velocity error e2 = qd - qd_ref"),
+        Signal("d_hat", 0.0, "rad/s2", "observer estimate (3.20) of the lumped disturbance d "
+                                       "of (2.2) (for the manipulator: disturbance torque / "
+                                       "m, plus model mismatch)"),
     ),
     # The law's gains can change between steps; the variant, the input gain and the
     # observer (whose state depends on them) are fixed.
@@ -132,18 +129,21 @@ MANIPULATOR = Model(
     "section 4; RK4 with u held, split at the disturbance's jumps",
     _rows("plant"),
     inputs=(
-    Signal("u", 0.0, "N.m", "control torque from the controller, held over the step"),
-    Signal("d_ext", 0.0, "N.m", "external disturbance torque, added to the disturbance profile "
-     "and held over the step (optional)"),
+        Signal("u", 0.0, "N.m", "control torque from the controller, held over the step"),
+        Signal("d_ext", 0.0, "N.m", "external disturbance torque, added to the disturbance "
+                                    "profile and held over the step (optional)"),
     ),
     outputs=(
-    Signal("q", -1.0, "rad", "measured position q (the state plus noise_q noise)"),
-    Signal("qd", 0.0, "rad/s", "measured velocity q' (the state plus noise_qd noise)"),
-    Signal("d", 0.5, "N.m", "disturbance torque applied at this time (profile + d_ext)"),
-    Signal("u_applied", 0.0, "N.m", "the u integrated over the last step, after the actuator "
-     "limit: connect to the controller's u_applied"),
-    Signal("f_nominal", math.sin(1.0), "rad/s2", "known dynamics -(b q' + n sin q)/m of the "
-     "measured q, q' with the nominal parameters: connect to the controller's f"),
+        Signal("q", -1.0, "rad", "measured position q (the state plus noise_q noise)"),
+        Signal("qd", 0.0, "rad/s", "measured velocity q' (the state plus noise_qd noise)"),
+        Signal("d", 0.5, "N.m", "disturbance torque applied at this time (profile + d_ext)"),
+        Signal("u_applied", 0.0, "N.m", "the u integrated over the last step, after the "
+                                        "actuator limit: connect to the controller's "
+                                        "u_applied"),
+        Signal("f_nominal", math.sin(1.0), "rad/s2", "known dynamics -(b q' + n sin q)/m of "
+                                                     "the measured q, q' with the nominal "
+                                                     "parameters: connect to the controller's"
+                                                     " f"),
     ),
     physics=("manipulator.h", "manipulator.c", "pyrandom.h", "pyrandom.c"),
     header="manipulator_variables.h", outputs_initial="calculated",
@@ -154,9 +154,9 @@ REFERENCE = Model(
     "Reference trajectory q_r = offset + A sin(w t + phase), or constant",
     _rows("reference"),
     outputs=(
-    Signal("q_ref", 0.0, "rad", "reference position q_r"),
-    Signal("qd_ref", 1.0, "rad/s", "reference velocity q_r'"),
-    Signal("qdd_ref", 0.0, "rad/s2", "reference acceleration q_r''"),
+        Signal("q_ref", 0.0, "rad", "reference position q_r"),
+        Signal("qd_ref", 1.0, "rad/s", "reference velocity q_r'"),
+        Signal("qdd_ref", 0.0, "rad/s2", "reference acceleration q_r''"),
     ),
     physics=("reference.h", "reference.c"),
     header="reference_variables.h", outputs_initial="calculated")
