@@ -1,19 +1,23 @@
 """A scripted fixed-step co-simulation master over fmpy's FMU2Slave, driven by an SSP.
 
 It reads the system (components, FMUs, connections, default experiment) from the SSD
-(fxsmc.fmi.ssp.load) and steps it in Gauss-Seidel order (the controller steps first on the
-samples at t_k, then the plant gets this step's u, then the rest) or in Jacobi order (every
-FMU steps on the previous exchange's values, as libcosim and many tools do). Each component
-takes the parameter values whose names it has (the SSP rule), so a value goes from the
-table to the FMU under one name. Per FMU and step: one set of its inputs, one doStep, one
-get of its outputs, through buffers allocated once.
+(fxsmc.fmi.ssp.load) and steps it in Gauss-Seidel order (its record's, fxsmc.fmi.systems:
+in the single-link loop the controller steps first on the samples at t_k, then the plant
+gets this step's u, then the rest) or in Jacobi order (every FMU steps on the previous
+exchange's values, as libcosim and many tools do). Each component takes the parameter
+values whose names it has (the SSP rule), a value qualified by its component name first
+("controller1.lambda1"), so a value goes from the table to the FMU under one name. Per FMU
+and step: one set of its inputs, one doStep, one get of its outputs, through buffers
+allocated once.
 """
 import numpy as np
 
 from fxsmc import parameters
-from fxsmc.engines.trace import COLUMNS, Diverged, FmuError, SAMPLED_AFTER_STEP, steps, TRACE
+from fxsmc.engines.trace import Diverged, FmuError, steps
+from fxsmc.fmi import systems
+from fxsmc.fmi.ssp import is_u_applied
 
-GAUSS_SEIDEL_FIRST = ("controller", "plant")       # then every other component
+GAUSS_SEIDEL_FIRST = systems.CLOSED_LOOP.gauss_seidel_first     # then every other component
 _EXTRACTED = {}        # FMU path -> (model description, unzip directory): unpack once
 
 
@@ -164,9 +168,10 @@ class Port:
 
 
 def component_parameters(values, unit):
-    """The values whose names are parameters of this FMU (the rest are not its own)."""
-    return {n: v for n, v in values.items()
-            if n in unit.vars and unit.vars[n].causality == "parameter"}
+    """The values whose names are parameters of this FMU (the rest are not its own), each
+    the one qualified by the unit's name if there is one."""
+    names = [n for n, v in unit.vars.items() if v.causality == "parameter"]
+    return systems.component_values(values, unit.name, names)
 
 
 def run(values, system, order="gauss-seidel", wire_u_applied=True, progress=None):
@@ -174,7 +179,7 @@ def run(values, system, order="gauss-seidel", wire_u_applied=True, progress=None
     values['stop'] s at steps of values['step']; returns a trace dict like the in-process
     engine's. `order`: one of the fmpy engine's (its record in fxsmc.engines checks it)."""
     connections = [c for c in system.connections
-                   if wire_u_applied or c[1] != ("controller", "u_applied")]
+                   if wire_u_applied or not is_u_applied(*c, system.spec)]
     units = {}
     try:
         for name, comp in system.components.items():
@@ -183,18 +188,21 @@ def run(values, system, order="gauss-seidel", wire_u_applied=True, progress=None
             u.call("enterInitializationMode")
             u.set_values(component_parameters(values, u))
             u.call("exitInitializationMode")
-        return _loop(units, connections, values["step"], steps(values), order, progress)
+        return _loop(units, connections, values["step"], steps(values), order, progress,
+                     system.spec)
     finally:
         for u in units.values():
             u.free()
 
 
-def _loop(units, connections, h, n, order, progress):
-    names = list(GAUSS_SEIDEL_FIRST) + [u for u in units if u not in GAUSS_SEIDEL_FIRST]
+def _loop(units, connections, h, n, order, progress, spec=systems.CLOSED_LOOP):
+    first = spec.gauss_seidel_first
+    names = list(first) + [u for u in units if u not in first]
+    after = spec.sampled_after_step
     outputs = {u: [] for u in units}        # connected and traced outputs of each unit
     for (src, var), _ in connections:
         outputs[src].append(var)
-    for comp, var in TRACE.values():
+    for comp, var in spec.trace.values():
         outputs[comp].append(var)
     outputs = {u: list(dict.fromkeys(v)) for u, v in outputs.items()}
     out_port = {u: units[u].port(outputs[u]) for u in units}
@@ -203,27 +211,29 @@ def _loop(units, connections, h, n, order, progress):
     in_port = {u: units[u].port([bv for *_, bv in wiring[u]]) for u in units if wiring[u]}
     sources = {u: [(a, i) for a, i, _ in wiring[u]] for u in in_port}
     cache = {u: out_port[u].get() for u in units}           # the outputs after init
-    trace = [(c, comp, outputs[comp].index(var)) for c, (comp, var) in TRACE.items()]
-    rows = np.empty((n + 1, len(COLUMNS)))
+    trace = [(c, comp, outputs[comp].index(var)) for c, (comp, var) in spec.trace.items()]
+    rows = np.empty((n + 1, len(spec.columns)))
     jacobi = order == "jacobi"
     for k in range(n + 1):
         t = k * h
-        row = {c: cache[comp][i] for c, comp, i in trace if comp not in SAMPLED_AFTER_STEP}
+        row = {c: cache[comp][i] for c, comp, i in trace if comp not in after}
         if jacobi:                       # everyone on the previous exchange's values
             for u, port in in_port.items():
                 port.set([cache[a][i] for a, i in sources[u]])
         for u in names:
-            if k == n and u not in SAMPLED_AFTER_STEP:
+            if k == n and u not in after:
                 continue                 # the last row only needs the controller's outputs
             if not jacobi and u in in_port:
                 in_port[u].set([cache[a][i] for a, i in sources[u]])
             units[u].step(t, h)
             cache[u] = out_port[u].get()
-        row.update({c: cache[comp][i] for c, comp, i in trace if comp in SAMPLED_AFTER_STEP})
+        row.update({c: cache[comp][i] for c, comp, i in trace if comp in after})
         row["time"] = t
-        rows[k] = [row[c] for c in COLUMNS]
-        if not (abs(row["q"]) < 1e12 and abs(row["qd"]) < 1e12):
-            raise Diverged(f"the closed loop diverged at t = {t:g} s (|q| = {abs(row['q']):.3g})")
+        rows[k] = [row[c] for c in spec.columns]
+        big = [c for c in spec.watch if not abs(row[c]) < 1e12]
+        if big:
+            raise Diverged(f"the closed loop diverged at t = {t:g} s "
+                           f"(|{big[0]}| = {abs(row[big[0]]):.3g})")
         if progress is not None and k % 1000 == 0:
             progress(k, n)
-    return {c: rows[:, i] for i, c in enumerate(COLUMNS)}
+    return {c: rows[:, i] for i, c in enumerate(spec.columns)}

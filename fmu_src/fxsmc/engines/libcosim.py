@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fxsmc.engines.trace import COLUMNS, SAMPLED_AFTER_STEP, SimulationError, steps, TRACE
+from fxsmc.engines.trace import SimulationError, steps
 from fxsmc.fmi import ssp
 
 def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=None,
@@ -28,6 +28,7 @@ def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=Non
 
     log_output_level(CosimLogLevel.ERROR)
     system = ssp.load(ssp_path)
+    spec = system.spec                  # its trace (fxsmc.fmi.systems)
     h, n = values["step"], steps(values)
     step_ns = int(round(h * 1e9))
     if abs(step_ns * 1e-9 - h) > 1e-15 * max(1.0, h):
@@ -43,10 +44,10 @@ def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=Non
         index = {s.name.decode(): s.index for s in execution.slave_infos()}
         refs = {name: {v.name.decode(): v.reference for v in execution.slave_variables(i)}
                 for name, i in index.items()}
-        for comp, var in TRACE.values():
+        for comp, var in spec.trace.values():
             observer.start_time_series(index[comp], refs[comp][var], CosimVariableType.REAL)
-        # One step more than the trace: the controller's outputs of its step at t_k are
-        # observed at t_{k+1}.
+        # One step more than the trace: the outputs read after a step at t_k (the
+        # controllers') are observed at t_{k+1}.
         chunk = max(1, n // 10)
         done = 0
         while done <= n:
@@ -57,13 +58,13 @@ def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=Non
             if progress is not None:
                 progress(min(done, n), n)
         trace = {"time": np.arange(n + 1) * h}
-        for column, (comp, var) in TRACE.items():
-            first = 1 if comp in SAMPLED_AFTER_STEP else 0
+        for column, (comp, var) in spec.trace.items():
+            first = 1 if comp in spec.sampled_after_step else 0
             trace[column] = _samples(observer, index[comp], refs[comp][var], first, n + 1)
         del observer, execution
-    if not all(math.isfinite(x) for x in trace["q"][-1:]):
+    if not all(math.isfinite(trace[c][-1]) for c in spec.watch):
         raise SimulationError("the closed loop diverged")
-    return {c: trace[c] for c in COLUMNS}
+    return {c: trace[c] for c in spec.columns}
 
 
 def _samples(observer, slave, ref, first, count):

@@ -34,7 +34,7 @@ import numpy as np
 
 from fxsmc import resources
 from fxsmc.engines import get
-from fxsmc.engines.trace import COLUMNS, SAMPLED_AFTER_STEP, SimulationError, steps, TRACE
+from fxsmc.engines.trace import SimulationError, steps
 from fxsmc.fmi import ssp
 
 ROOT = resources.SOURCE_ROOT         # the checkout (shared/ is beside it or above)
@@ -164,15 +164,15 @@ def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=Non
         if errors or proc.returncode != 0 or not result.exists():
             why = errors[0] if errors else (text.strip().splitlines() or ["no output"])[-1]
             raise SimulationError(f"OMSimulator: {why}")
-        trace = _trace(result, h, n)
+        trace = _trace(result, h, n, system.spec)
         if progress is not None:
             progress(n, n)
-    if not all(math.isfinite(x) for x in trace["q"][-1:]):
+    if not all(math.isfinite(trace[c][-1]) for c in system.spec.watch):
         raise SimulationError("the closed loop diverged")
     return trace
 
 
-def _trace(result, h, n):
+def _trace(result, h, n, spec=ssp.CLOSED_LOOP):
     """Our trace from OMSimulator's result file: the row at t_k holds every output after the
     step that ended at t_k (plant and reference: the samples at t_k; the controller's of its
     step at t_k are in the row of t_{k+1}). Rows are matched to k*h by their time."""
@@ -186,14 +186,14 @@ def _trace(result, h, n):
         if abs(data[i, 0] - kk * h) <= 1e-9 * max(1.0, kk * h):
             first.setdefault(kk, i)
     trace = {"time": np.arange(n + 1) * h}
-    for column, (comp, var) in TRACE.items():
+    for column, (comp, var) in spec.trace.items():
         try:
             j = next(i for i, name in enumerate(header) if name.endswith(f".{comp}.{var}"))
         except StopIteration:
             raise SimulationError(f"OMSimulator: no column {comp}.{var} in its result")
-        shift = 1 if comp in SAMPLED_AFTER_STEP else 0
+        shift = 1 if comp in spec.sampled_after_step else 0
         try:
             trace[column] = np.array([data[first[kk + shift], j] for kk in range(n + 1)])
         except KeyError as exc:
             raise SimulationError(f"OMSimulator: no result row at t = {exc.args[0] * h:g} s")
-    return {c: trace[c] for c in COLUMNS}
+    return {c: trace[c] for c in spec.columns}

@@ -1,22 +1,24 @@
-"""What every engine returns and raises: the trace's columns, where each column is read
-from the SSP's components, the number of steps of a run, and the errors of a run.
+"""What every engine returns and raises: the single-link loop's trace columns, where each
+column is read from the SSP's components (every system's: its fxsmc.fmi.systems record),
+the number of steps of a run, and the errors of a run.
 
 An engine's trace is a dict of arrays keyed by COLUMNS (the in-process and native engines
 add INPUT_COLUMNS). It lives here, not in one engine's module, because every engine and
 every reader of traces (results, campaigns, tests) shares it.
 """
 
-COLUMNS = ("time", "q", "qd", "q_ref", "e1", "e2", "S", "u", "d", "d_hat")
+from fxsmc.fmi.systems import CLOSED_LOOP
+
+# The single-link loop's trace (each system's is its record's: fxsmc.fmi.systems).
+COLUMNS = CLOSED_LOOP.columns
 # Also recorded: the controller's other inputs at each instant (for cross-check input files).
 INPUT_COLUMNS = ("qd_ref", "qdd_ref", "f", "u_applied")
 
 # trace column -> (component, output), for the engines that run the SSP's FMUs. Plant and
 # reference columns are the samples at t_k (before any step); the controller's are its
 # outputs after its step at t_k.
-TRACE = {"q": ("plant", "q"), "qd": ("plant", "qd"), "q_ref": ("reference", "q_ref"),
-         "e1": ("controller", "e1"), "e2": ("controller", "e2"), "S": ("controller", "S"),
-         "u": ("controller", "u"), "d": ("plant", "d"), "d_hat": ("controller", "d_hat")}
-SAMPLED_AFTER_STEP = {"controller"}
+TRACE = CLOSED_LOOP.trace
+SAMPLED_AFTER_STEP = CLOSED_LOOP.sampled_after_step
 
 
 class SimulationError(RuntimeError):

@@ -1,19 +1,24 @@
-"""The closed loop as an SSP 1.0 system: SystemStructure.ssd and one .ssv per scenario.
+"""Our systems as SSP 1.0: SystemStructure.ssd and one .ssv per component of each
+parameter set, for every system of fxsmc.fmi.systems (the single-link ClosedLoop, the
+TwoLinkArm).
 
-`write_sources` generates ssp/ from the parameter table, the scenarios and the FMU
-interfaces (so no list of names is kept by hand); `pack` makes build/out/ClosedLoop.ssp
-(SSD and SSVs at the root, FMUs under resources/); `load` reads an .ssp or a folder back
-and checks it, with errors that name the file and the element.
+`write_sources` generates a system's sources (ssp/ for the single-link loop) from the
+parameter table, its parameter sets and the FMU interfaces (so no list of names is kept by
+hand); `pack` makes build/out/<System>.ssp (SSD and SSVs at the root, FMUs under
+resources/); `load` reads an .ssp or a folder back and checks it, with errors that name the
+file and the element; the ssd:System's name says which system it is.
 
-A parameter set (one scenario) is one SSV per component, `<set>.<component>.ssv`, each
-holding only the names that component has (ssv:ParameterSet name="<set>" in all three), so
-that no tool meets a name it cannot bind (OMSimulator logs an error for each). The SSD binds
-example1-case1's three files; choosing another set (--parameter-set NAME) rebinds the three
-together. Choices (controller, disturbance, reference) are Integers 1..N in the FMI 2.0 FMUs
-(Enumerations in FMI 3.0) and ssv:Integer item values here (fxsmc.parameters.Parameter.items):
-every engine applies those (libcosim ignores FMI 2.0 Enumerations); OMSimulator's SSV
-reader applies only ssv:Real, ssv:Integer and ssv:Boolean. The parameter's description
-carries the choice's name for the human reader.
+A parameter set is one SSV per component, `<set>.<component>.ssv`, each holding only the
+names that component has (ssv:ParameterSet name="<set>" in all of them), so that no tool
+meets a name it cannot bind (OMSimulator logs an error for each). The SSD binds the default
+set's files (example1-case1 in the single-link loop); choosing another set
+(--parameter-set NAME) rebinds them together. Where two components share names (the arm's
+two controllers) `read_set` qualifies each by its component, "controller1.lambda1"
+(fxsmc.fmi.systems). Choices (controller, disturbance, reference) are Integers 1..N in the
+FMI 2.0 FMUs (Enumerations in FMI 3.0) and ssv:Integer item values here
+(fxsmc.parameters.Parameter.items): every engine applies those (libcosim ignores FMI 2.0
+Enumerations); OMSimulator's SSV reader applies only ssv:Real, ssv:Integer and
+ssv:Boolean. The parameter's description carries the choice's name for the human reader.
 
 The system carries the fixed-step master and its step for libcosim (osp:FixedStepAlgorithm
 in the default experiment) and for OMSimulator (oms:FixedStepMaster on the system), both
@@ -26,9 +31,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
-from fxsmc import models, parameters, scenarios
-from fxsmc.fmi import archive
+from fxsmc import models, parameters
+from fxsmc.fmi import archive, systems
 from fxsmc.fmi.face import UNITS
+from fxsmc.fmi.systems import CLOSED_LOOP
 
 NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
       "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
@@ -36,24 +42,16 @@ NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
       "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations",
       "oms": "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"}
 SSD_NAME = "SystemStructure.ssd"
-DEFAULT_SET = "example1-case1"
-# The components in the SSD's order, each one model (fxsmc.models). The SSD runs their C FMI
-# 2.0 FMUs ("native"), so that the whole loop needs no Python in any tool; the archive
-# carries every kind of every model, and `--controller-fmu` picks another kind for the
-# controller, `--plant-fmu` for the plant and the reference together.
+DEFAULT_SET = CLOSED_LOOP.default_set
+# The components in the SSD's order, each one model (fxsmc.models), and the connections,
+# (from element, connector) -> (to element, connector), are each system's record
+# (fxsmc.fmi.systems; these two: the single-link loop's). The SSD runs their C FMI 2.0 FMUs
+# ("native"), so that the whole system needs no Python in any tool; the archive carries
+# every kind of every model, and `--controller-fmu` picks another kind for the controllers,
+# `--plant-fmu` for every other component.
 SSD_KIND = "native"
-COMPONENTS = {c: models.BY_COMPONENT[c] for c in ("reference", "controller", "plant")}
-# Every connection of the loop: (from element, connector) -> (to element, connector).
-CONNECTIONS = [
-    (("reference", "q_ref"), ("controller", "q_ref")),
-    (("reference", "qd_ref"), ("controller", "qd_ref")),
-    (("reference", "qdd_ref"), ("controller", "qdd_ref")),
-    (("plant", "q"), ("controller", "q")),
-    (("plant", "qd"), ("controller", "qd")),
-    (("plant", "f_nominal"), ("controller", "f")),
-    (("plant", "u_applied"), ("controller", "u_applied")),
-    (("controller", "u"), ("plant", "u")),
-]
+COMPONENTS = CLOSED_LOOP.components
+CONNECTIONS = list(CLOSED_LOOP.connections)
 SSV_TYPES = {"real": "Real", "enum": "Integer", "bool": "Boolean"}
 
 
@@ -62,10 +60,10 @@ def ssv_name(parameter_set, component):
     return f"{parameter_set}.{component}.ssv"
 
 
-def _split_ssv_name(file_name):
+def _split_ssv_name(file_name, components=COMPONENTS):
     """(set, component) of an SSV file name made by ssv_name, or None."""
     parts = file_name[:-len(".ssv")].rsplit(".", 1)
-    return (parts[0], parts[1]) if len(parts) == 2 and parts[1] in COMPONENTS else None
+    return (parts[0], parts[1]) if len(parts) == 2 and parts[1] in components else None
 
 
 class SspError(ValueError):
@@ -84,9 +82,11 @@ def _text(value):
     return repr(float(value)) if isinstance(value, (int, float)) else str(value)
 
 
-def ssv_document(name, values, component):
-    """The SSV of one component's part of a parameter set: the table rows it has."""
-    rows = COMPONENTS[component].rows
+def ssv_document(name, values, component, spec=CLOSED_LOOP):
+    """The SSV of one component's part of a parameter set: the table rows it has, each its
+    qualified value if `values` has one (fxsmc.fmi.systems.value)."""
+    rows = spec.components[component].rows
+    values = {p.name: systems.value(values, component, p.name) for p in rows}
     root = ET.Element("ssv:ParameterSet", {"xmlns:ssv": NS["ssv"], "xmlns:ssc": NS["ssc"],
                                            "version": "1.0", "name": name})
     params = ET.SubElement(root, "ssv:Parameters")
@@ -106,10 +106,12 @@ def ssv_document(name, values, component):
     return '<?xml version="1.0" encoding="UTF-8"?>\n' + _indent(root) + "\n"
 
 
-def ssv_documents(name, values):
+def ssv_documents(name, values, spec=CLOSED_LOOP):
     """{file name: text} of a whole parameter set `name` holding `values` (resolved), one SSV
-    per component, as `load` finds them and `--parameter-set name` reads."""
-    return {ssv_name(name, comp): ssv_document(name, values, comp) for comp in COMPONENTS}
+    per component of the system `spec`, as `load` finds them and `--parameter-set name`
+    reads."""
+    return {ssv_name(name, comp): ssv_document(name, values, comp, spec)
+            for comp in spec.components}
 
 
 def _units(parent, names, tag):
@@ -119,17 +121,17 @@ def _units(parent, names, tag):
         ET.SubElement(u, "ssc:BaseUnit", {k: str(e) for k, e in UNITS[name].items()})
 
 
-def ssd_document(parameter_set=DEFAULT_SET, step=1e-3, stop=10.0):
+def ssd_document(parameter_set=None, step=1e-3, stop=10.0, spec=CLOSED_LOOP):
+    """The SSD of the system `spec`, binding `parameter_set` (default: its default set)."""
+    parameter_set = parameter_set or spec.default_set
     root = ET.Element("ssd:SystemStructureDescription", {
         "xmlns:ssd": NS["ssd"], "xmlns:ssc": NS["ssc"], "xmlns:ssv": NS["ssv"],
         "xmlns:osp": NS["osp"], "xmlns:oms": NS["oms"], "version": "1.0",
-        "name": "ClosedLoop"})
-    system = ET.SubElement(root, "ssd:System", name="ClosedLoop", description=(
-        "Chen & Krasnov (2025), section 4: the fixed-time sliding-mode controller with its "
-        "disturbance observer on the single-link manipulator, tracking a reference"))
+        "name": spec.name})
+    system = ET.SubElement(root, "ssd:System", name=spec.name, description=spec.description)
     elements = ET.SubElement(system, "ssd:Elements")
     used = set()
-    for comp, model in COMPONENTS.items():
+    for comp, model in spec.components.items():
         c = ET.SubElement(elements, "ssd:Component", {
             "name": comp, "type": "application/x-fmu-sharedlibrary",
             "source": f"resources/{model.fmu_file(SSD_KIND)}"})
@@ -143,7 +145,7 @@ def ssd_document(parameter_set=DEFAULT_SET, step=1e-3, stop=10.0):
         binds = ET.SubElement(c, "ssd:ParameterBindings")
         ET.SubElement(binds, "ssd:ParameterBinding", source=ssv_name(parameter_set, comp))
     cons = ET.SubElement(system, "ssd:Connections")
-    for (a, ac), (b, bc) in CONNECTIONS:
+    for (a, ac), (b, bc) in spec.connections:
         ET.SubElement(cons, "ssd:Connection", startElement=a, startConnector=ac,
                       endElement=b, endConnector=bc)
     # OMSimulator creates the system only with its master and step given here.
@@ -163,20 +165,21 @@ def ssd_document(parameter_set=DEFAULT_SET, step=1e-3, stop=10.0):
     return '<?xml version="1.0" encoding="UTF-8"?>\n' + _indent(root) + "\n"
 
 
-def sources():
-    """{file name: text} of ssp/: the SSD and one SSV per scenario."""
-    files = {SSD_NAME: ssd_document()}
-    for name in scenarios.SCENARIOS:
-        files.update(ssv_documents(name, scenarios.values(name)))
+def sources(spec=CLOSED_LOOP):
+    """{file name: text} of the system's sources (spec.sources; ssp/ for the single-link
+    loop): the SSD and one SSV per component of each parameter set."""
+    files = {SSD_NAME: ssd_document(spec=spec)}
+    for name in spec.set_names():
+        files.update(ssv_documents(name, spec.values(name), spec))
     return files
 
 
-def add_parameter_set(path, name, values):
+def add_parameter_set(path, name, values, spec=CLOSED_LOOP):
     """Put the parameter set `name` (`values`) into the SSP at `path`, an .ssp archive or a
     folder, replacing a set of that name: `fxsmc simulate --ssp PATH --parameter-set NAME`
     then runs it. Returns the files' names."""
     path = Path(path)
-    files = ssv_documents(name, values)
+    files = ssv_documents(name, values, spec)
     if path.is_dir():
         for f, text in files.items():
             (path / f).write_text(text)
@@ -195,41 +198,44 @@ def add_parameter_set(path, name, values):
     return list(files)
 
 
-def write_sources(directory):
+def write_sources(directory, spec=CLOSED_LOOP):
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
-    for name, text in sources().items():
+    for name, text in sources(spec).items():
         (directory / name).write_text(text)
 
 
-def pack(path, fmus, source_dir):
-    """The .ssp archive: SSD and SSVs from source_dir at its root, FMUs under resources/.
-    Entries get a fixed date so that the same inputs give the same archive."""
+def pack(path, fmus, source_dir, spec=CLOSED_LOOP):
+    """The .ssp archive of the system `spec`: SSD and SSVs from source_dir at its root, every
+    built FMU (`fmus`: {file stem: path}) of its models under resources/. Entries get a
+    fixed date so that the same inputs give the same archive."""
     path = Path(path)
     with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
         for f in sorted(Path(source_dir).iterdir()):
             if f.suffix in (".ssd", ".ssv"):
                 z.writestr(zipfile.ZipInfo(f.name, (2026, 1, 1, 0, 0, 0)), f.read_bytes())
-        files = {m.fmu_file(kind) for m in COMPONENTS.values() for kind in models.KINDS}
+        files = {m.fmu_file(kind) for m in spec.components.values() for kind in models.KINDS
+                 if Path(m.fmu_file(kind)).stem in fmus}
         for fmu in sorted(files):         # not z.write: it would store the file's mtime
             z.writestr(archive.entry(f"resources/{fmu}"),
                        Path(fmus[Path(fmu).stem]).read_bytes())
     return path
 
 
-def chosen_fmus(controller_fmu=None, plant_fmu=None):
+def chosen_fmus(controller_fmu=None, plant_fmu=None, spec=CLOSED_LOOP):
     """{component: FMU file in resources/} of the components whose FMU is not the SSD's:
-    the controller's of kind `controller_fmu`, the plant's and the reference's of kind
-    `plant_fmu` (fxsmc.models.KINDS)."""
-    kinds = {"controller": controller_fmu, "plant": plant_fmu, "reference": plant_fmu}
-    return {c: COMPONENTS[c].fmu_file(k) for c, k in kinds.items() if k}
+    the controllers' of kind `controller_fmu`, every other component's of kind `plant_fmu`
+    (fxsmc.models.KINDS)."""
+    kinds = {c: controller_fmu if m is models.CONTROLLER else plant_fmu
+             for c, m in spec.components.items()}
+    return {c: spec.components[c].fmu_file(k) for c, k in kinds.items() if k}
 
 
 def use_fmus(system, controller_fmu=None, plant_fmu=None):
     """The system with its controller running its FMU of kind `controller_fmu` and its plant
     and reference theirs of kind `plant_fmu` (None: the SSD's)."""
     from fmpy import read_model_description
-    for name, file in chosen_fmus(controller_fmu, plant_fmu).items():
+    for name, file in chosen_fmus(controller_fmu, plant_fmu, system.spec).items():
         fmu = system.root / "resources" / file
         if not fmu.is_file():
             raise SspError(f"{system.source}: no resources/{fmu.name} (built by 'fxsmc build')")
@@ -270,12 +276,13 @@ def write_run_folder(system, directory, values, wire_u_applied=True, controller_
     bound to them, with the step of `values` for both masters, (optionally) without the
     u_applied connection and with another controller FMU, or plant and reference FMUs, of
     the package. Returns the SSD's path."""
-    chosen = chosen_fmus(controller_fmu, plant_fmu)
+    spec = system.spec
+    chosen = chosen_fmus(controller_fmu, plant_fmu, spec)
     directory = Path(directory)
     for prefix, uri in NS.items():
         ET.register_namespace(prefix, uri)      # libcosim reads the prefixes literally
     (directory / "resources").symlink_to(system.root / "resources", target_is_directory=True)
-    for name, text in ssv_documents(RUN_SET, values).items():
+    for name, text in ssv_documents(RUN_SET, values, spec).items():
         (directory / name).write_text(text)
     tree = ET.parse(system.root / SSD_NAME)
     root = tree.getroot()
@@ -293,10 +300,17 @@ def write_run_folder(system, directory, values, wire_u_applied=True, controller_
     if not wire_u_applied:
         conns = root.find("ssd:System/ssd:Connections", NS)
         for k in list(conns):
-            if (k.get("endElement"), k.get("endConnector")) == ("controller", "u_applied"):
+            if is_u_applied((k.get("startElement"), k.get("startConnector")),
+                            (k.get("endElement"), k.get("endConnector")), spec):
                 conns.remove(k)
     tree.write(directory / SSD_NAME, encoding="UTF-8", xml_declaration=True)
     return directory / SSD_NAME
+
+
+def is_u_applied(start, end, spec=CLOSED_LOOP):
+    """Whether the connection start -> end feeds a controller's u_applied (what
+    --no-u-applied leaves out)."""
+    return end[1] == "u_applied" and spec.components.get(end[0]) is models.CONTROLLER
 
 
 # -- reading -------------------------------------------------------------------------------
@@ -318,6 +332,7 @@ class System:
     stop: float
     step: float
     parameter_sets: dict                            # set name -> {component: SSV file}
+    spec: systems.SystemSpec = CLOSED_LOOP          # which of our systems it is (its name)
 
 
 def _parse(path, what, label):
@@ -372,6 +387,10 @@ def load(path):
     system = ssd.find("ssd:System", NS)
     if system is None:
         raise SspError(f"{ssd_path}: no ssd:System element")
+    spec = systems.BY_NAME.get(system.get("name"))
+    if spec is None:
+        raise SspError(f"{ssd_path}: ssd:System '{system.get('name')}' is not one of this "
+                       f"tool's systems ({', '.join(systems.BY_NAME)})")
     comps = {}
     for c in system.iterfind("ssd:Elements/ssd:Component", NS):
         name, source = c.get("name"), c.get("source")
@@ -414,18 +433,20 @@ def load(path):
     step = float(fixed.get("baseStepSize")) if fixed is not None else 1e-3
     sets = {}
     for f in sorted(root.glob("*.ssv")):
-        split = _split_ssv_name(f.name)
+        split = _split_ssv_name(f.name, comps)
         if split is None:
             raise SspError(f"{_label(path, f.name)}: not named <set>.<component>.ssv with "
                            "a component of " + SSD_NAME)
         doc = _parse(f, "SSV", _label(path, f.name))
         sets.setdefault(doc.get("name", split[0]), {})[split[1]] = f.name
-    return System(Path(path), root, comps, connections, start, stop, step, sets)
+    return System(Path(path), root, comps, connections, start, stop, step, sets, spec)
 
 
 def read_set(system, name=None):
     """Parameter values {name: value} of the set `name` (default: the one the SSD binds),
-    checked against the components' variables and the table's ranges."""
+    checked against the components' variables and the table's ranges. In a system whose
+    components share names (system.spec.per_component) each name is qualified,
+    "controller1.lambda1", and "system" names the system (fxsmc.fmi.systems)."""
     if name is None:
         files = {c.name: c.binding for c in system.components.values() if c.binding}
     elif name in system.parameter_sets:
@@ -433,9 +454,12 @@ def read_set(system, name=None):
     else:
         raise SspError(f"{system.source}: no parameter set '{name}' (one of: "
                        + ", ".join(system.parameter_sets) + ")")
-    values = {}
+    values = {"system": system.spec.name} if system.spec.per_component else {}
     for comp, file in files.items():
-        values.update(_read_ssv(system, system.components[comp], file))
+        read = _read_ssv(system, system.components[comp], file)
+        if system.spec.per_component:
+            read = {f"{comp}.{n}": v for n, v in read.items()}
+        values.update(read)
     return values
 
 
