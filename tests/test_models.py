@@ -44,7 +44,9 @@ def test_fmu_files_are_the_stable_names():
     assert {m.fmu_file(k) for m in models.MODELS for k in models.KINDS} == {
         "FixedTimeSMC.fmu", "FixedTimeSMC-native.fmu", "FixedTimeSMC-fmi3.fmu",
         "Manipulator.fmu", "Manipulator-native.fmu", "Manipulator-fmi3.fmu",
-        "Reference.fmu", "Reference-native.fmu", "Reference-fmi3.fmu"}
+        "Reference.fmu", "Reference-native.fmu", "Reference-fmi3.fmu",
+        "TwoLinkArm.fmu", "TwoLinkArm-native.fmu", "TwoLinkArm-fmi3.fmu",
+        "ComputedTorque.fmu", "ComputedTorque-native.fmu", "ComputedTorque-fmi3.fmu"}
     with pytest.raises(ValueError, match="unknown FMU kind 'fmi4'"):
         models.CONTROLLER.fmu_file("fmi4")
 

@@ -6,7 +6,7 @@ belongs to. The CLI checks, `fxsmc scenarios --show`, the FMU variable declarati
 parameter checks, and the README's table are all made from these rows.
 """
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 CONTROLLERS = ("proposed", "proposed-as-printed", "proposed-discontinuous", "li", "liu")
 DISTURBANCES = ("none", "constant", "sine", "example1")
@@ -71,7 +71,8 @@ UNIT_INTERVAL = Range(0.0, 1.0)
 @dataclass(frozen=True)
 class Parameter:
     name: str
-    component: str          # controller | observer | plant | reference | simulation
+    component: str          # controller | observer | plant | reference | arm | torque
+                            # | simulation
     default: object
     description: str
     symbol: str = ""        # the paper's symbol, where it has one
@@ -168,6 +169,53 @@ def _p(name, component, default, description, symbol="", unit="", rng=POSITIVE, 
                      CHOICE_HELP.get(name, ()) if choices else ())
 
 
+def _arm_rows(suffix):
+    """The two-link arm's physical parameters: the arm's true ones (component arm), or,
+    with suffix "_nominal", the computed-torque law's model of them (component torque).
+    Defaults: uniform slender links (lc = l/2, I = m l^2/12) of 1 m, 4 kg and 0.8 m, 2.5 kg,
+    the size of a light two-link arm (our choice, stated in fxsmc.arm.dynamics)."""
+    component = "torque" if suffix else "arm"
+    whose = "nominal (the computed-torque model's) " if suffix else "true "
+    rows = (
+        ("m1", 4.0, "mass of link 1", "m1", "kg", POSITIVE),
+        ("m2", 2.5, "mass of link 2", "m2", "kg", POSITIVE),
+        ("l1", 1.0, "length of link 1 (joint 1 to joint 2)", "l1", "m", POSITIVE),
+        ("l2", 0.8, "length of link 2 (enters the dynamics only through lc2 and I2)", "l2",
+         "m", POSITIVE),
+        ("lc1", 0.5, "distance from joint 1 to link 1's centre of mass", "lc1", "m",
+         NONNEGATIVE),
+        ("lc2", 0.4, "distance from joint 2 to link 2's centre of mass", "lc2", "m",
+         NONNEGATIVE),
+        ("I1", 4.0 / 12.0, "inertia of link 1 about its centre of mass", "I1", "kg.m2",
+         POSITIVE),
+        ("I2", 2.5 * 0.64 / 12.0, "inertia of link 2 about its centre of mass", "I2", "kg.m2",
+         POSITIVE),
+        ("b1", 0.5, "viscous friction of joint 1", "b1", "N.m.s/rad", NONNEGATIVE),
+        ("b2", 0.5, "viscous friction of joint 2", "b2", "N.m.s/rad", NONNEGATIVE),
+        ("g", 9.81, "gravity, in the plane of motion along -y (q1 from the +x axis)", "g",
+         "m/s2", FINITE),
+    )
+    return tuple(_p(name + suffix, component, default, whose + text, symbol, unit, rng)
+                 for name, default, text, symbol, unit, rng in rows)
+
+
+def _joint_disturbance_rows(joint, kind, amplitude, frequency):
+    """Joint `joint`'s disturbance torque d_joint(t): the single-link plant's choices."""
+    j = str(joint)
+    return (
+        replace(_p("disturbance" + j, "arm", kind, f"disturbance torque d{j}(t) on joint {j}: "
+                   f"none, constant (d_amplitude{j}), sine (d_amplitude{j}*sin(d_frequency{j}"
+                   "*t)), example1 (the paper's piecewise d of Example 1)",
+                   choices=DISTURBANCES), choice_help=CHOICE_HELP["disturbance"]),
+        _p("d_amplitude" + j, "arm", amplitude, f"amplitude of joint {j}'s constant or sine "
+           "disturbance", "", "N.m", FINITE),
+        _p("d_frequency" + j, "arm", frequency, f"angular frequency of joint {j}'s sine "
+           "disturbance", "", "rad/s", NONNEGATIVE),
+        _p("d_scale" + j, "arm", 1.0, f"factor on joint {j}'s whole disturbance profile", "",
+           "", FINITE),
+    )
+
+
 TABLE = (
     # -- controller: the law (3.24)/(3.25) and its variants ---------------------------------
     _p("controller", "controller", "proposed",
@@ -253,6 +301,30 @@ TABLE = (
     _p("actuator_u_max", "plant", 0.0, "actuator saturation |u| <= actuator_u_max inside "
        "the plant; 0 disables it", "", "N.m", NONNEGATIVE),
     _p("max_step", "plant", 1e-3, "largest internal RK4 step of the plant", "", "s"),
+    # -- arm: the planar two-link arm (fxsmc.arm.dynamics; defaults: uniform links) ---------
+    *_arm_rows(""),
+    _p("q1_0", "arm", 0.0, "initial angle q1(0) of link 1 from the horizontal", "q1(0)",
+       "rad", FINITE),
+    _p("q2_0", "arm", 0.0, "initial angle q2(0) of link 2 relative to link 1", "q2(0)",
+       "rad", FINITE),
+    _p("qd1_0", "arm", 0.0, "initial velocity q1'(0)", "q1'(0)", "rad/s", FINITE),
+    _p("qd2_0", "arm", 0.0, "initial velocity q2'(0)", "q2'(0)", "rad/s", FINITE),
+    *_joint_disturbance_rows(1, "example1", 1.0, 1.0),
+    *_joint_disturbance_rows(2, "sine", 0.5, 2.0),
+    _p("tau1_max", "arm", 0.0, "actuator saturation |tau1| <= tau1_max of joint 1 inside the "
+       "arm; 0 disables it", "", "N.m", NONNEGATIVE),
+    _p("tau2_max", "arm", 0.0, "actuator saturation |tau2| <= tau2_max of joint 2 inside the "
+       "arm; 0 disables it", "", "N.m", NONNEGATIVE),
+    _p("arm_noise_q", "arm", 0.0, "standard deviation of the Gaussian noise on each measured "
+       "angle q1, q2", "", "rad", NONNEGATIVE),
+    _p("arm_noise_qd", "arm", 0.0, "standard deviation of the Gaussian noise on each measured "
+       "velocity q1', q2'", "", "rad/s", NONNEGATIVE),
+    _p("arm_noise_seed", "arm", 0.0, "seed of the arm's measurement noise (a whole number); "
+       "draws in the order q1, q1', q2, q2' at each sample", "", "",
+       Range(0.0, 2.0 ** 31, low_open=False)),
+    _p("arm_max_step", "arm", 1e-3, "largest internal RK4 step of the arm", "", "s"),
+    # -- torque: the computed-torque law's nominal model of the arm ------------------------
+    *_arm_rows("_nominal"),
     # -- reference ------------------------------------------------------------------------
     _p("reference", "reference", "sine", "reference q_r: sine (ref_offset + ref_amplitude"
        "*sin(ref_frequency*t + ref_phase)) or constant (ref_offset)", choices=REFERENCES),

@@ -20,6 +20,9 @@ from fxsmc import __version__, parameters
 # Base-unit exponents (FMI 2.0 UnitDefinitions) of every unit the table and the faces use.
 UNITS = {
     "s": {"s": 1},
+    "kg": {"kg": 1},
+    "m": {"m": 1},
+    "m/s2": {"m": 1, "s": -2},
     "1/s": {"s": -1},
     "rad": {"rad": 1},
     "rad/s": {"rad": 1, "s": -1},

@@ -42,12 +42,16 @@ class Model:
     inputs: tuple = ()          # Signals
     outputs: tuple = ()
     tunable: frozenset = frozenset()    # rows that may change between steps
-    physics: tuple = ()         # C files of the folder beside model.h and model.c
+    physics: tuple = ()         # C files beside model.h and model.c, relative to its folder
+                                # (a sibling's shared physics: "../Manipulator/pyrandom.c")
     header: str = ""            # the generated variable header its model.h includes
     # Outputs "exact" (start value until the first step) or "calculated" when
     # initialization ends (InitialUnknowns: every parameter and the inputs named here).
     outputs_initial: str = "exact"
     initial_input_dependencies: dict = field(default_factory=dict)
+    # Outputs that depend directly on inputs (direct feedthrough: recomputed when the input
+    # is set, between steps), by name: {output: (inputs,)}; every other output has none.
+    output_dependencies: dict = field(default_factory=dict)
     header_extra: object = None  # () -> C text for the header (the controller's law names)
 
     def fmu_file(self, kind):
@@ -161,6 +165,84 @@ REFERENCE = Model(
     physics=("reference.h", "reference.c"),
     header="reference_variables.h", outputs_initial="calculated")
 
-MODELS = (CONTROLLER, MANIPULATOR, REFERENCE)
+_ARM_STATE = "the state plus arm_noise_q, arm_noise_qd noise"
+
+TWO_LINK_ARM = Model(
+    "TwoLinkArm", "arm", "plant/TwoLinkArm",
+    "Planar two-link arm M(q) q'' + C(q, q') q' + G(q) + B q' = tau + d with gravity in the "
+    "plane (Spong, Hutchinson & Vidyasagar 2006, section 7.4, plus viscous friction); RK4 "
+    "with tau held, split at the disturbances' jumps",
+    _rows("arm"),
+    inputs=(
+        Signal("tau1", 0.0, "N.m", "joint 1 torque command, held over the step (connect the "
+                                   "computed torque's tau1)"),
+        Signal("tau2", 0.0, "N.m", "joint 2 torque command, held over the step (connect the "
+                                   "computed torque's tau2)"),
+    ),
+    outputs=(
+        Signal("q1", 0.0, "rad", f"measured angle q1 of link 1 from the horizontal "
+                                 f"({_ARM_STATE})"),
+        Signal("q2", 0.0, "rad", f"measured angle q2 of link 2 relative to link 1 "
+                                 f"({_ARM_STATE})"),
+        Signal("qd1", 0.0, "rad/s", f"measured velocity q1' ({_ARM_STATE})"),
+        Signal("qd2", 0.0, "rad/s", f"measured velocity q2' ({_ARM_STATE})"),
+        Signal("d1", 0.5, "N.m", "disturbance torque d1 on joint 1 at this time"),
+        Signal("d2", 0.0, "N.m", "disturbance torque d2 on joint 2 at this time"),
+        Signal("tau1_applied", 0.0, "N.m", "the tau1 integrated over the last step, after the "
+                                           "actuator limit: connect to the computed torque's "
+                                           "tau1_applied"),
+        Signal("tau2_applied", 0.0, "N.m", "the tau2 integrated over the last step, after the "
+                                           "actuator limit: connect to the computed torque's "
+                                           "tau2_applied"),
+    ),
+    physics=("dynamics.h", "dynamics.c", "arm.h", "arm.c", "../Manipulator/manipulator.h",
+             "../Manipulator/manipulator.c", "../Manipulator/pyrandom.h",
+             "../Manipulator/pyrandom.c"),
+    header="arm_variables.h", outputs_initial="calculated")
+
+
+def _applied_signal(joint):
+    j = str(joint)
+    return Signal(f"v{j}_applied", 0.0, "rad/s2",
+                  f"what the arm applied over the last step in joint {j}'s acceleration "
+                  f"units, v{j} + (M^(q)^-1 (tau_applied - tau))_{j} of that step: connect to "
+                  f"joint {j}'s controller's u_applied. Depends directly on tau1_applied and "
+                  f"tau2_applied (set them after the arm's step)")
+
+
+COMPUTED_TORQUE = Model(
+    "ComputedTorque", "torque", "plant/ComputedTorque",
+    "Computed-torque law tau = M^(q) v + C^(q, q') q' + G^(q) + B^ q' of the two-link arm "
+    "with nominal parameters: each joint's acceleration command v to joint torques, and "
+    "what the arm applied back in acceleration units",
+    _rows("torque"),
+    inputs=(
+        Signal("v1", 0.0, "rad/s2", "joint 1 acceleration command (connect joint 1's "
+                                    "controller's u)"),
+        Signal("v2", 0.0, "rad/s2", "joint 2 acceleration command (connect joint 2's "
+                                    "controller's u)"),
+        Signal("q1", 0.0, "rad", "measured q1 (connect the arm's q1)"),
+        Signal("q2", 0.0, "rad", "measured q2 (connect the arm's q2)"),
+        Signal("qd1", 0.0, "rad/s", "measured q1' (connect the arm's qd1)"),
+        Signal("qd2", 0.0, "rad/s", "measured q2' (connect the arm's qd2)"),
+        Signal("tau1_applied", 0.0, "N.m", "the tau1 the arm integrated over the last step "
+                                           "(connect the arm's tau1_applied)"),
+        Signal("tau2_applied", 0.0, "N.m", "the tau2 the arm integrated over the last step "
+                                           "(connect the arm's tau2_applied)"),
+    ),
+    outputs=(
+        Signal("tau1", 0.0, "N.m", "joint 1 torque, to hold until the next communication "
+                                   "point"),
+        Signal("tau2", 0.0, "N.m", "joint 2 torque, to hold until the next communication "
+                                   "point"),
+        _applied_signal(1),
+        _applied_signal(2),
+    ),
+    physics=("torque.h", "torque.c", "../TwoLinkArm/dynamics.h", "../TwoLinkArm/dynamics.c"),
+    header="torque_variables.h",
+    output_dependencies={"v1_applied": ("tau1_applied", "tau2_applied"),
+                         "v2_applied": ("tau1_applied", "tau2_applied")})
+
+MODELS = (CONTROLLER, MANIPULATOR, REFERENCE, TWO_LINK_ARM, COMPUTED_TORQUE)
 BY_NAME = {m.name: m for m in MODELS}
 BY_COMPONENT = {m.component: m for m in MODELS}

@@ -15,6 +15,13 @@ def margin(t):
     return 1e-12 * max(1.0, abs(t))
 
 
+def limit(u, u_max):
+    """An actuator's saturation: u clipped to [-u_max, u_max]; u_max = 0 is no limit."""
+    if u_max > 0.0:
+        return max(-u_max, min(u_max, u))
+    return u
+
+
 class Disturbance:
     """d(t) as smooth pieces between jump times, so that integration can split at jumps."""
 
@@ -108,9 +115,7 @@ class Manipulator:
 
     def applied(self, u):
         """The u the actuator delivers (after its limit, if any)."""
-        if self.u_max > 0.0:
-            return max(-self.u_max, min(self.u_max, u))
-        return u
+        return limit(u, self.u_max)
 
     def advance(self, q, qd, t, h, u):
         """(q, q') at t + h from (q, q') at t, with u held and d split at its jumps.

@@ -1,0 +1,40 @@
+"""ComputedTorque: the computed-torque law of the two-link arm as an FMI 2.0 co-simulation
+unit: its variables come from its descriptor, its work from fxsmc.arm.torque.
+
+v1_applied and v2_applied depend directly on tau1_applied and tau2_applied (declared in
+ModelStructure): setting either recomputes them from the last step's v, q2 and tau, so that
+a master which sets the arm's tau_applied after the arm's step hands each controller what
+the arm applied over that step before the controller's next step."""
+from fxsmc.arm.torque import computed_torque
+from fxsmc.fmi.face import Face as Fmi2Slave      # the name pythonfmu's loader looks for
+from fxsmc.models import COMPUTED_TORQUE
+
+INPUTS = [s.name for s in COMPUTED_TORQUE.inputs]
+
+
+class ComputedTorque(Fmi2Slave):
+    descriptor = COMPUTED_TORQUE
+    law = None                  # made when initialization ends
+
+    def exit_initialization_mode(self):
+        self.law = computed_torque(self.table_values(COMPUTED_TORQUE.rows))
+        self.last = (0.0, 0.0, 0.0, 0.0, 0.0)   # v1, v2, q2, tau1, tau2 of the last step
+
+    def set_real(self, vrs, values):
+        super().set_real(vrs, values)
+        if self.law is not None:
+            self.publish_applied()
+
+    def publish_applied(self):
+        self.v1_applied, self.v2_applied = self.law.v_applied(
+            *self.last, self.tau1_applied, self.tau2_applied)
+
+    def do_step(self, current_time, step_size):
+        self.check_inputs(INPUTS, current_time)
+        if not step_size > 0.0:
+            self.fail(f"communication step size {step_size!r}: must be > 0")
+        self.tau1, self.tau2 = self.law.tau(self.v1, self.v2, self.q1, self.q2, self.qd1,
+                                            self.qd2)
+        self.last = (self.v1, self.v2, self.q2, self.tau1, self.tau2)
+        self.publish_applied()
+        return True
