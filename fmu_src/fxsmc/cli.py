@@ -35,13 +35,16 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _set_pairs(pairs):
-    """--set NAME=VALUE ... -> {name: parsed value}, each checked against the table."""
+    """--set NAME=VALUE ... -> {name: parsed value}, each checked against the table. NAME
+    may be qualified by a component of a system whose components share names,
+    COMPONENT.NAME (the arm's controller1.lambda1)."""
     out = {}
     for pair in pairs or ():
         name, eq, text = pair.partition("=")
         if not eq:
             raise UsageError(f"--set {pair!r}: expected NAME=VALUE")
-        out[name.strip()] = parameters.lookup(name.strip()).parse(text.strip())
+        row = parameters.lookup(name.strip().rpartition(".")[2])
+        out[name.strip()] = row.parse(text.strip())
     return out
 
 
@@ -59,11 +62,33 @@ def _values(args):
         base = ssp.read_set(system, args.parameter_set)
         base.update(step=system.step, stop=system.stop)
         base.update(changes)
-        values = parameters.resolve(base)
+        values = system.spec.resolve(base)
     else:
+        if any("." in name for name in changes):
+            raise UsageError("--set COMPONENT.NAME goes with --ssp of a system whose "
+                             "components share names (TwoLinkArm.ssp)")
         values = scenarios.values(args.scenario, **changes)
-    check_parameters(values)
+    _check_parameters(values)
     return values
+
+
+def _check_parameters(values):
+    from fxsmc.fmi import systems
+    if systems.of_values(values).per_component:
+        from fxsmc.engines import inprocess_arm
+        inprocess_arm.check_parameters(values)
+    else:
+        check_parameters(values)
+
+
+def _laws(values):
+    """The control law(s) of a run, for titles: 'proposed', or 'li / proposed' per joint."""
+    from fxsmc.fmi import systems
+    spec = systems.of_values(values)
+    if not spec.per_component:
+        return values["controller"]
+    return " / ".join(systems.value(values, c, "controller") for c, m in
+                      spec.components.items() if m.name == "FixedTimeSMC")
 
 
 def _progress(label):
@@ -89,18 +114,23 @@ def cmd_simulate(args):
     if args.ssp and not os.path.exists(args.ssp):
         raise UsageError(f"--ssp {args.ssp}: no such file")
     values = _values(args)
+    if values.get("system") and not engine.runs_fmus and engine.name != "inprocess":
+        raise UsageError(f"--engine {engine.name} runs the single-link loop only; "
+                         f"{values['system']}: --engine inprocess or an FMU engine")
     label = args.scenario or args.parameter_set or os.path.basename(args.ssp)
     trace = engine.run(values, progress=_progress(label), order=order,
                        wire_u_applied=not args.no_u_applied, ssp=args.ssp,
                        controller_fmu=args.controller_fmu, plant_fmu=args.plant_fmu)
-    title = f"{label} ({values['controller']}, engine {engine.name}"
+    title = f"{label} ({_laws(values)}, engine {engine.name}"
     if engine.runs_fmus:
         title += (f", {order}, {args.controller_fmu or 'native'} controller FMU, "
                   f"{args.plant_fmu or 'native'} plant FMUs")
     title += ")"
     m, written = results.write(args.out, trace, values, title, log=_stderr)
-    print(f"{label}: IAE {m['IAE']:.4f}  ISE {m['ISE']:.4f}  peak |u| "
-          f"{m['peak_u']:.2f}  -> {args.out}/{', '.join(written)}")
+    per_joint = {"": m} if "IAE" in m else {f"{j}: ": x for j, x in m.items()}
+    print(f"{label}: " + "; ".join(f"{j}IAE {x['IAE']:.4f}  ISE {x['ISE']:.4f}  peak |u| "
+                                   f"{x['peak_u']:.2f}" for j, x in per_joint.items())
+          + f"  -> {args.out}/{', '.join(written)}")
 
 
 def cmd_scenarios(args):
@@ -402,8 +432,9 @@ def cmd_bench(args):
 
 def cmd_golden(args):
     from fxsmc.results import golden
-    golden.write(args.out, args.every, log=lambda s: print(s, file=sys.stderr))
-    print(f"wrote {len(scenarios.SCENARIOS)} reference traces to {args.out}")
+    count = golden.write(args.out, args.every, log=lambda s: print(s, file=sys.stderr))
+    print(f"wrote {count} reference traces to {args.out} (the two-link arm's in "
+          f"{args.out}/{golden.FOLDER['TwoLinkArm']})")
 
 
 def _engine_help():

@@ -17,11 +17,17 @@ from fxsmc.engines.engine import Engine, EngineError
 
 
 def _inprocess(values, progress, **_):
+    if values.get("system") == "TwoLinkArm":        # the arm's loop (fxsmc.fmi.systems)
+        from fxsmc.engines import inprocess_arm
+        return inprocess_arm.run(values, progress=progress)
     from fxsmc.engines import inprocess
     return inprocess.run(values, progress=progress)
 
 
 def _native(values, progress, library, **_):
+    if values.get("system"):
+        raise EngineError(f"--engine native runs the single-link loop only, not "
+                          f"{values['system']}")
     from fxsmc.engines import native
     return native.run(values, progress=progress, library_path=library)
 

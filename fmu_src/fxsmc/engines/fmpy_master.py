@@ -195,6 +195,13 @@ def run(values, system, order="gauss-seidel", wire_u_applied=True, progress=None
             u.free()
 
 
+def _feedthrough(spec, component):
+    """The inputs some output of the component's model depends on directly."""
+    deps = spec.components[component].output_dependencies if component in spec.components \
+        else {}
+    return {i for inputs in deps.values() for i in inputs}
+
+
 def _loop(units, connections, h, n, order, progress, spec=systems.CLOSED_LOOP):
     first = spec.gauss_seidel_first
     names = list(first) + [u for u in units if u not in first]
@@ -210,6 +217,12 @@ def _loop(units, connections, h, n, order, progress, spec=systems.CLOSED_LOOP):
               for u in units}
     in_port = {u: units[u].port([bv for *_, bv in wiring[u]]) for u in units if wiring[u]}
     sources = {u: [(a, i) for a, i, _ in wiring[u]] for u in in_port}
+    # Outputs that depend directly on inputs (the torque block's v_applied on what the arm
+    # applied): in Gauss-Seidel order those inputs are set again once every unit has
+    # stepped, and the outputs read, so that the next instant sees this step's values.
+    feed = {u: [w for w in wiring[u] if w[2] in _feedthrough(spec, u)] for u in units}
+    feed = {u: (units[u].port([bv for *_, bv in w]), [(a, i) for a, i, _ in w])
+            for u, w in feed.items() if w}
     cache = {u: out_port[u].get() for u in units}           # the outputs after init
     trace = [(c, comp, outputs[comp].index(var)) for c, (comp, var) in spec.trace.items()]
     rows = np.empty((n + 1, len(spec.columns)))
@@ -227,6 +240,10 @@ def _loop(units, connections, h, n, order, progress, spec=systems.CLOSED_LOOP):
                 in_port[u].set([cache[a][i] for a, i in sources[u]])
             units[u].step(t, h)
             cache[u] = out_port[u].get()
+        if not jacobi and k < n:
+            for u, (port, src) in feed.items():
+                port.set([cache[a][i] for a, i in src])
+                cache[u] = out_port[u].get()
         row.update({c: cache[comp][i] for c, comp, i in trace if comp in after})
         row["time"] = t
         rows[k] = [row[c] for c in spec.columns]

@@ -15,11 +15,13 @@ import tempfile
 from pathlib import Path
 
 from fxsmc import models, resources
-from fxsmc.fmi import archive, native, ssp
+from fxsmc.fmi import archive, native, ssp, systems
 
 DEFAULT_OUT = resources.CHECKOUT_OUT
-SSP_SOURCES = "ssp"                     # the SSD and the SSVs, relative to the source root
-SSP_FILE = "ClosedLoop.ssp"
+SSP_SOURCES = systems.CLOSED_LOOP.sources     # the SSD and the SSVs, from the source root
+SSP_FILE = systems.CLOSED_LOOP.file
+# Every system's SSP (ClosedLoop.ssp, TwoLinkArm.ssp): its sources and its FMUs.
+SYSTEMS = systems.SPECS
 
 
 def stderr_log(line):
@@ -33,12 +35,13 @@ def source_folders():
     the source root): the glue, each model's folder, the engine's C, the C host, the SSP's."""
     from fxsmc.fmi import engine_library, host
     return [native.GLUE, *(m.folder for m in models.MODELS), engine_library.ENGINE,
-            str(Path(host.HOST).parent), SSP_SOURCES]
+            str(Path(host.HOST).parent), *(s.sources for s in SYSTEMS)]
 
 
 def fmu_files():
     """The file names of every FMU `build` makes, and the SSP's."""
-    return [m.fmu_file(kind) for m in models.MODELS for kind in models.KINDS] + [SSP_FILE]
+    return [m.fmu_file(kind) for m in models.MODELS for kind in models.KINDS] + \
+        [s.file for s in SYSTEMS]
 
 
 def build_python(out, log=print, models=models.MODELS):
@@ -77,9 +80,10 @@ def build(out=DEFAULT_OUT, log=print, platforms=None):
         log(line)
     built = build_python(out, log)
     built.update(native.build_native(out, log=log, targets=targets))
-    log(f"build: {SSP_FILE}")
-    built[Path(SSP_FILE).stem] = ssp.pack(out / SSP_FILE, built,
-                                          resources.source(SSP_SOURCES))
+    for spec in SYSTEMS:
+        log(f"build: {spec.file}")
+        built[spec.name] = ssp.pack(out / spec.file, built, resources.source(spec.sources),
+                                    spec)
     for name, lib in engine_library.build_all(out, log, targets).items():
         built[f"engine-{name}"] = lib
     return built
@@ -101,7 +105,8 @@ def needs_build(out=DEFAULT_OUT):
     out = Path(out)
     sources = (list(resources.PACKAGE.rglob("*.py"))
                + [resources.source(m.face) for m in models.MODELS]
-               + list(resources.source(SSP_SOURCES).iterdir()) + native.source_files())
+               + [f for s in SYSTEMS for f in resources.source(s.sources).iterdir()]
+               + native.source_files())
     newest = max(os.path.getmtime(p) for p in sources)
     return any(not p.exists() or os.path.getmtime(p) < newest
                for p in (out / f for f in fmu_files()))

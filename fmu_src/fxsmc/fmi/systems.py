@@ -66,7 +66,8 @@ class SystemSpec:
 
     def resolve(self, values):
         """`values` checked, each by its row's range; for a per-component system, plain
-        names (other than step and stop) set every component that has them."""
+        names (other than step and stop) set every component that has them, in the order
+        given (a later value wins: `--set lambda1=5 --set controller2.lambda1=4`)."""
         if not self.per_component:
             return parameters.resolve(values)
         out = {"system": self.name}
@@ -87,8 +88,6 @@ class SystemSpec:
                 raise parameters.ParameterError(f"{name}: no component of {self.name} has it")
             for c in owners:
                 out[f"{c}.{name}"] = value
-        # a qualified value given after a plain one keeps its own
-        out.update({k: v for k, v in values.items() if "." in k})
         return out
 
 
@@ -212,8 +211,10 @@ ARM_REFERENCES = {"reference1": {"ref_amplitude": 0.5, "ref_frequency": 1.0,
                                  "ref_phase": 0.0, "ref_offset": 0.0},
                   "reference2": {"ref_amplitude": 0.3, "ref_frequency": 1.0,
                                  "ref_phase": math.pi / 2, "ref_offset": 0.0}}
+# Initial errors of 1 rad on both joints, as Example 1's e1(0) = -1: q1(0) = -1 against
+# q_r1(0) = 0, q2(0) = 1.3 against q_r2(0) = 0.3.
 ARM_BASE = {"controller1": {"input_gain": 1.0}, "controller2": {"input_gain": 1.0},
-            **ARM_REFERENCES}
+            "arm": {"q1_0": -1.0, "q2_0": 1.3}, **ARM_REFERENCES}
 BASE = {"ClosedLoop": {}, "TwoLinkArm": ARM_BASE}
 PAYLOAD = 0.3       # the payload sets: the arm's m2 and I2 are (1 +- PAYLOAD) times nominal
 
@@ -238,7 +239,7 @@ def _arm_sets():
                       {"controller2": {"controller": "li"}}),
         "noisy": ("sensor noise (sigma_q = 2e-3 rad, sigma_qd = 2e-2 rad/s, seed 1) and the "
                   "noise-robust observer (Levant's differentiator, L = 10) on both joints",
-                  {"arm": {"noise_q": 2e-3, "noise_qd": 2e-2, "noise_seed": 1.0},
+                  {"arm": {"arm_noise_q": 2e-3, "arm_noise_qd": 2e-2, "arm_noise_seed": 1.0},
                    "controller1": {"observer_L": 10.0}, "controller2": {"observer_L": 10.0}}),
     }
 

@@ -1,4 +1,6 @@
-"""Golden traces: one reference trace per scenario, decimated, with its options file.
+"""Golden traces: one reference trace per scenario, decimated, with its options file, and one
+per parameter set of every other system (the two-link arm's, in DIR/two-link-arm/, from its
+library loop fxsmc.engines.inprocess_arm).
 
 Written by `fxsmc golden --out tests/reference`; the tests compare every engine against them.
 The options file follows the FMI cross-check style (StartTime, StopTime, StepSize, RelTol).
@@ -9,7 +11,9 @@ import numpy as np
 
 from fxsmc import scenarios
 from fxsmc.engines import inprocess as simulate
+from fxsmc.engines import inprocess_arm
 from fxsmc.engines.trace import COLUMNS
+from fxsmc.fmi import systems
 from fxsmc.results import traces
 
 EVERY = 10      # keep every 10th control step (10 ms): ~1000 rows a scenario
@@ -19,16 +23,41 @@ def decimate(trace, every=EVERY):
     return {c: x[::every] for c, x in trace.items()}
 
 
+# The folder of each system's golden traces under the reference folder (the single-link
+# loop's are at its top).
+FOLDER = {"TwoLinkArm": "two-link-arm"}
+
+
 def write(out, every=EVERY, log=print):
-    os.makedirs(out, exist_ok=True)
+    """Every scenario's golden trace into `out`, every arm set's into out/two-link-arm/;
+    returns how many were written."""
+    count = 0
     for name in scenarios.SCENARIOS:
-        v = scenarios.values(name)
-        log(f"golden: {name}")
-        tr = decimate(simulate.run(v), every)
-        traces.write_csv(os.path.join(out, f"{name}.csv"), tr, COLUMNS)
-        with open(os.path.join(out, f"{name}_ref.opt"), "w") as fh:
-            fh.write(f"StartTime, 0.0\nStopTime, {v['stop']!r}\nStepSize, {v['step']!r}\n"
-                     "RelTol, 1e-9\n")
+        _write_one(out, name, scenarios.values(name), simulate.run, COLUMNS, every, log)
+        count += 1
+    spec = systems.TWO_LINK_ARM
+    if spec is not None:
+        for name in spec.set_names():
+            _write_one(os.path.join(out, FOLDER[spec.name]), name, spec.values(name),
+                       inprocess_arm.run, spec.columns, every, log)
+            count += 1
+    return count
+
+
+def path(reference_dir, spec, set_name):
+    """The golden trace of one set of a system (a scenario of the single-link loop)."""
+    folder = FOLDER.get(spec.name)
+    return os.path.join(reference_dir, *([folder] if folder else []), f"{set_name}.csv")
+
+
+def _write_one(out, name, v, run, columns, every, log):
+    os.makedirs(out, exist_ok=True)
+    log(f"golden: {os.path.join(out, name)}")
+    tr = decimate(run(v), every)
+    traces.write_csv(os.path.join(out, f"{name}.csv"), tr, columns)
+    with open(os.path.join(out, f"{name}_ref.opt"), "w") as fh:
+        fh.write(f"StartTime, 0.0\nStopTime, {v['stop']!r}\nStepSize, {v['step']!r}\n"
+                 "RelTol, 1e-9\n")
 
 
 def max_deviation(trace, ref, signals):

@@ -3,7 +3,7 @@ import json
 import os
 
 from fxsmc import extras
-from fxsmc.engines.trace import COLUMNS
+from fxsmc.fmi import systems
 from fxsmc.results import metrics, plots, traces
 
 FILES = ("trace.csv", "metrics.json", "plot.png")
@@ -16,7 +16,8 @@ def write(out_dir, trace, values, title="", log=None):
 
     Each file is written under a temporary name and renamed, so an interrupted run never
     leaves a half-written file behind."""
-    m = metrics.compute(trace, values["sigma"])
+    spec = systems.of_values(values)
+    m = system_metrics(trace, values)
     names = list(FILES)
     try:
         plots.pyplot("plot.png")
@@ -27,11 +28,13 @@ def write(out_dir, trace, values, title="", log=None):
     final = {n: os.path.join(out_dir, n) for n in names}
     tmp = {n: os.path.join(out_dir, f".{n}.partial{os.path.splitext(n)[1]}") for n in final}
     try:
-        traces.write_csv(tmp["trace.csv"], trace, COLUMNS)
+        traces.write_csv(tmp["trace.csv"], trace, spec.columns)
         with open(tmp["metrics.json"], "w") as fh:
             json.dump(m, fh, indent=2)
             fh.write("\n")
-        if "plot.png" in tmp:
+        if "plot.png" in tmp and spec.per_component:
+            plots.joints_figure(tmp["plot.png"], trace, title)
+        elif "plot.png" in tmp:
             plots.trace_figure(tmp["plot.png"], trace, title)
         for n in final:
             os.replace(tmp[n], final[n])
@@ -41,6 +44,17 @@ def write(out_dir, trace, values, title="", log=None):
             if os.path.exists(p):
                 os.remove(p)
     return m, names
+
+
+def system_metrics(trace, values):
+    """The metrics of a run: the single-link loop's, or for the arm one set per joint
+    ("joint1", "joint2"), each with its controller's sigma as the S band."""
+    spec = systems.of_values(values)
+    if not spec.per_component:
+        return metrics.compute(trace, values["sigma"])
+    return {f"joint{i}": metrics.compute(systems.joint_trace(trace, i),
+                                         systems.value(values, f"controller{i}", "sigma"))
+            for i in systems.JOINTS}
 
 
 def _remove_stale(out_dir, names):

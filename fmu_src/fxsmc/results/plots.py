@@ -45,6 +45,30 @@ def trace_figure(path, trace, title=""):
     save(fig, path)
 
 
+def joints_figure(path, trace, title="", joints=(1, 2)):
+    """The two-link arm: one column per joint, e1 and e2, S, v and tau, d against d_hat."""
+    plt = pyplot()
+    t = trace["time"]
+    fig, ax = plt.subplots(4, len(joints), figsize=(12, 9), sharex=True, squeeze=False)
+    for col, i in enumerate(joints):
+        a = ax[:, col]
+        a[0].plot(t, trace[f"e1_{i}"], label=f"e1 = q{i} - q_r{i} [rad]")
+        a[0].plot(t, trace[f"e2_{i}"], label=f"e2 = q{i}' - q_r{i}' [rad/s]")
+        a[0].set_title(f"joint {i}")
+        a[1].plot(t, trace[f"S_{i}"], color="C2", label="S")
+        a[2].plot(t, trace[f"v_{i}"], color="C3", label=f"v{i} (controller u) [rad/s2]")
+        a[2].plot(t, trace[f"tau_{i}"], color="C4", alpha=0.7, label=f"tau{i} [N m]")
+        a[3].plot(t, trace[f"d_{i}"], color="k", label=f"d{i} [N m]")
+        a[3].plot(t, trace[f"d_hat_{i}"], "--", color="C1", label="d_hat [rad/s2]")
+        for x in a:
+            x.grid(True, alpha=0.3)
+            x.legend(loc="upper right", fontsize=8)
+        a[-1].set_xlabel("time [s]")
+    if title:
+        fig.suptitle("\n".join(textwrap.wrap(title, 120)))
+    save(fig, path)
+
+
 def comparison_figure(path, runs, signals, title="", xlim=None):
     """runs: {label: trace}; one panel per signal, every run on each panel."""
     plt = pyplot()
