@@ -5,6 +5,8 @@ v1_applied and v2_applied depend directly on tau1_applied and tau2_applied (decl
 ModelStructure): setting either recomputes them from the last step's v, q2 and tau, so that
 a master which sets the arm's tau_applied after the arm's step hands each controller what
 the arm applied over that step before the controller's next step."""
+import math
+
 from fxsmc.arm.torque import computed_torque
 from fxsmc.fmi.face import Face as Fmi2Slave      # the name pythonfmu's loader looks for
 from fxsmc.models import COMPUTED_TORQUE
@@ -35,6 +37,8 @@ class ComputedTorque(Fmi2Slave):
             self.fail(f"communication step size {step_size!r}: must be > 0")
         self.tau1, self.tau2 = self.law.tau(self.v1, self.v2, self.q1, self.q2, self.qd1,
                                             self.qd2)
+        if not all(math.isfinite(x) for x in (self.tau1, self.tau2)):
+            self.fail(f"the torque overflowed at t = {current_time:g}")
         self.last = (self.v1, self.v2, self.q2, self.tau1, self.tau2)
         self.publish_applied()
         return True

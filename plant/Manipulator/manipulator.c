@@ -15,13 +15,18 @@ static int n_jumps(const FxDisturbance *d)
     return d->kind == FX_DISTURBANCE_EXAMPLE1 ? 2 : 0;
 }
 
+int fx_disturbance_jumps(const FxDisturbance *d, const double **jumps)
+{
+    *jumps = example1_jumps;
+    return n_jumps(d);
+}
+
 int fx_disturbance_valid(const FxDisturbance *d)
 {
     return d->kind >= FX_DISTURBANCE_NONE && d->kind <= FX_DISTURBANCE_EXAMPLE1 ? 0 : -1;
 }
 
-/* plant.margin: how close to a communication point t a jump counts as on it. */
-static double margin(double t)
+double fx_margin(double t)
 {
     double a = fabs(t);
     return 1e-12 * (a > 1.0 ? a : 1.0);
@@ -32,7 +37,7 @@ static double margin(double t)
 int fx_disturbance_piece(const FxDisturbance *d, double t)
 {
     int i = 0, n = n_jumps(d);
-    while (i < n && t >= example1_jumps[i] - margin(t))
+    while (i < n && t >= example1_jumps[i] - fx_margin(t))
         i++;
     return i;
 }
@@ -76,14 +81,19 @@ double fx_manipulator_f_nominal(const FxManipulator *p, double q, double qd)
 }
 
 /* max(-u_max, min(u_max, u)) as Python evaluates it (a NaN u gives u_max). */
-double fx_manipulator_applied(const FxManipulator *p, double u)
+double fx_limit(double u, double u_max)
 {
     double low;
-    if (p->u_max > 0.0) {
-        low = u < p->u_max ? u : p->u_max;
-        return low > -p->u_max ? low : -p->u_max;
+    if (u_max > 0.0) {
+        low = u < u_max ? u : u_max;
+        return low > -u_max ? low : -u_max;
     }
     return u;
+}
+
+double fx_manipulator_applied(const FxManipulator *p, double u)
+{
+    return fx_limit(u, p->u_max);
 }
 
 /* _rk4's acc: q'' = (u + d(s) - b q' - n sin q)/m. */
@@ -117,7 +127,7 @@ void fx_manipulator_advance(const FxManipulator *p, double *q, double *qd, doubl
     long k, i;
     /* Jumps inside (t, end), with a margin so that rounding of t never makes a step of
        ~1e-16 s out of a jump that sits on a communication point. */
-    eps = margin(end);
+    eps = fx_margin(end);
     for (j = 0; j < n; j++)
         if (t + eps < example1_jumps[j] && example1_jumps[j] < end - eps)
             cuts[n_cuts++] = example1_jumps[j];

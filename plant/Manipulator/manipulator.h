@@ -45,6 +45,13 @@ typedef struct {
     FxPyRandom rng;
 } FxSensor;
 
+/* plant.margin: how close to a communication point t a jump counts as on it. */
+double fx_margin(double t);
+/* plant.limit: u clipped to [-u_max, u_max] as Python evaluates it; u_max = 0: no limit. */
+double fx_limit(double u, double u_max);
+
+/* Disturbance.jumps: how many, and (through *jumps) the times, in increasing order. */
+int fx_disturbance_jumps(const FxDisturbance *d, const double **jumps);
 /* 0, or -1 for a kind that is not one of FxDisturbanceKind. */
 int fx_disturbance_valid(const FxDisturbance *d);
 /* Disturbance.piece: the index of the piece in force at t (a jump belongs to what follows). */

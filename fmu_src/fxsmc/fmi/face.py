@@ -239,20 +239,24 @@ class Face(Fmi2Slave):
 
 
     def model_structure(self):
-        """<ModelStructure>: no output depends directly on an input (dependencies=""): an
-        output changes only in doStep, never when an input is set between steps, so a
-        master sees no algebraic loop. Outputs calculated at initialization are
-        InitialUnknowns, depending on the parameters (and on no input), as FMI 2.0 asks."""
+        """<ModelStructure>: an output changes only in doStep, never when an input is set
+        between steps (dependencies=""), so a master sees no algebraic loop; except the
+        outputs the descriptor's output_dependencies name, recomputed when those inputs
+        are set. Outputs calculated at initialization are InitialUnknowns, depending on
+        the parameters (and on the inputs initial_input_dependencies names), as FMI 2.0
+        asks."""
         ms = Element("ModelStructure")
         order = list(self.vars.values())
+        index = {v.name: i + 1 for i, v in enumerate(order)}
         outputs = [i + 1 for i, v in enumerate(order) if v.causality == Fmi2Causality.output]
         if outputs:
             node = SubElement(ms, "Outputs")
             for i in outputs:
-                SubElement(node, "Unknown", index=str(i), dependencies="")
+                deps = self.descriptor.output_dependencies.get(order[i - 1].name, ())
+                SubElement(node, "Unknown", index=str(i),
+                           dependencies=" ".join(str(k) for k in sorted(index[n] for n in deps)))
         calculated = [i for i in outputs if order[i - 1].initial == Fmi2Initial.calculated]
         if calculated:
-            index = {v.name: i + 1 for i, v in enumerate(order)}
             params = [i + 1 for i, v in enumerate(order)
                       if v.causality == Fmi2Causality.parameter]
             node = SubElement(ms, "InitialUnknowns")

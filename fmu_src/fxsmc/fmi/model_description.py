@@ -121,6 +121,13 @@ def _initial_unknowns(model, vs):
             for v in vs if v.causality == "output"]
 
 
+def _feedthrough(model, vs, output):
+    """The inputs `output` depends on directly (Model.output_dependencies), in vr order."""
+    by_name = {v.name: v for v in vs}
+    return sorted((by_name[n] for n in model.output_dependencies.get(output.name, ())),
+                  key=lambda x: x.vr)
+
+
 def model_description_fmi2(model=CONTROLLER):
     """modelDescription.xml of a model's FMI 2.0 FMU, and its GUID."""
     vs = variables(model)
@@ -154,13 +161,14 @@ def model_description_fmi2(model=CONTROLLER):
             SubElement(sv, "Boolean", start="true" if v.start else "false")
         else:                   # a choice: an Integer 1..N (fxsmc.fmi.face.ChoiceVariable)
             SubElement(sv, "Integer", min="1", max=str(len(v.row.choices)), start=str(v.start))
-    # No output depends directly on an input: outputs change only in doStep (and when
-    # initialization ends, for calculated ones: InitialUnknowns).
+    # Outputs change only in doStep (and when initialization ends, for calculated ones:
+    # InitialUnknowns), except those the descriptor says depend directly on inputs.
     ms = SubElement(root, "ModelStructure")
     outputs = SubElement(ms, "Outputs")
     for v in vs:
         if v.causality == "output":
-            SubElement(outputs, "Unknown", index=str(v.vr + 1), dependencies="")
+            SubElement(outputs, "Unknown", index=str(v.vr + 1),
+                       dependencies=" ".join(str(d.vr + 1) for d in _feedthrough(model, vs, v)))
     initial = _initial_unknowns(model, vs)
     if initial:
         node = SubElement(ms, "InitialUnknowns")
@@ -207,11 +215,13 @@ def model_description_fmi3(model=CONTROLLER):
             attrs["declaredType"] = v.row.type_name
             attrs["start"] = str(v.start)
             SubElement(mv, "Enumeration", attrs)
-    # As in FMI 2.0: no direct feedthrough; calculated outputs are InitialUnknowns.
+    # As in FMI 2.0: direct feedthrough only where declared; calculated outputs are
+    # InitialUnknowns.
     ms = SubElement(root, "ModelStructure")
     for v in vs:
         if v.causality == "output":
-            SubElement(ms, "Output", valueReference=str(v.vr), dependencies="")
+            SubElement(ms, "Output", valueReference=str(v.vr),
+                       dependencies=" ".join(str(d.vr) for d in _feedthrough(model, vs, v)))
     for v, deps in _initial_unknowns(model, vs):
         SubElement(ms, "InitialUnknown", valueReference=str(v.vr),
                    dependencies=" ".join(str(d.vr) for d in deps))

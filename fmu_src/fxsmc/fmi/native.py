@@ -46,7 +46,8 @@ def sources(fmi_version, model=CONTROLLER):
     """({name in sources/: bytes} of one FMU (the generated header included), its XML)."""
     md2, guid = model_description_fmi2(model)
     md3, token = model_description_fmi3(model)
-    files = {name: (model_dir(model) / name).read_bytes() for name in model.c_files}
+    files = {name: resources.source(path).read_bytes()
+             for name, path in model.c_paths.items()}
     files.update({name: (glue_dir() / name).read_bytes()
                   for name in GLUE_SOURCES + (FRONT[fmi_version],)})
     files[model.header] = variable_header(guid, token, model).encode()
@@ -101,7 +102,8 @@ def source_files(models=MODELS):
     """Every file the C FMUs are built from (the glue, each model's C, the generators)."""
     from fxsmc import models as registry, parameters
     from fxsmc.fmi import c_header, model_description
-    files = list(glue_dir().iterdir()) + [model_dir(m) / n for m in models for n in m.c_files]
+    files = list(glue_dir().iterdir()) + [resources.source(p) for m in models
+                                          for p in m.c_paths.values()]
     return files + [Path(m.__file__) for m in (registry, parameters, platforms, model_description, c_header)] \
         + [Path(__file__)]
 

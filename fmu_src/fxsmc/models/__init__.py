@@ -13,6 +13,7 @@ named.
 A new model is its folder and one entry in MODELS.
 """
 import math
+import posixpath
 from dataclasses import dataclass, field
 
 from fxsmc.parameters import TABLE
@@ -68,8 +69,15 @@ class Model:
 
     @property
     def c_files(self):
-        """The model's own C files (names in its folder): model.h, model.c, its physics."""
-        return ("model.h", "model.c") + tuple(self.physics)
+        """The model's own C files as its FMUs' sources/ name them: model.h, model.c, its
+        physics."""
+        return tuple(self.c_paths)
+
+    @property
+    def c_paths(self):
+        """{name in sources/: path relative to the source root} of the model's C files."""
+        files = ("model.h", "model.c") + tuple(self.physics)
+        return {posixpath.basename(f): posixpath.normpath(f"{self.folder}/{f}") for f in files}
 
     @property
     def native_description(self):

@@ -1,0 +1,82 @@
+/* model.c: the ComputedTorque FMUs' model; see model.h. Each function names the Python of
+   plant/ComputedTorque/ComputedTorque.py it ports. */
+#include "model.h"
+
+#include <math.h>
+#include <string.h>
+
+const FxVariable fx_variables[FX_N_VARIABLES] = FX_VARIABLE_TABLE;
+
+/* ComputedTorque.exit_initialization_mode: table_values, computed_torque(values), nothing
+   commanded yet. */
+int fx_model_initialize(FxModel *m, double t, char *msg, size_t size)
+{
+    const double *v = m->v;
+    FxLinks *p = &m->nominal;
+    (void)t;
+    if (fx_check_parameters(fx_variables, FX_N_VARIABLES, v, msg, size))
+        return -1;
+    p->m1 = v[VR_m1_nominal];
+    p->m2 = v[VR_m2_nominal];
+    p->l1 = v[VR_l1_nominal];
+    p->l2 = v[VR_l2_nominal];
+    p->lc1 = v[VR_lc1_nominal];
+    p->lc2 = v[VR_lc2_nominal];
+    p->I1 = v[VR_I1_nominal];
+    p->I2 = v[VR_I2_nominal];
+    p->b1 = v[VR_b1_nominal];
+    p->b2 = v[VR_b2_nominal];
+    p->g = v[VR_g_nominal];
+    memset(m->last, 0, sizeof m->last);
+    m->initialized = 1;
+    return 0;
+}
+
+/* ComputedTorque.do_step: the inputs must be finite; tau for the v, q, q' at t, held by
+   the arm until t + h; the outputs must be finite (valid nominal parameters can still
+   overflow them: m1_nominal = 1e308). */
+int fx_model_step(FxModel *m, double t, double h, char *msg, size_t size)
+{
+    static const unsigned inputs[] = {VR_v1, VR_v2, VR_q1, VR_q2, VR_qd1, VR_qd2,
+                                      VR_tau1_applied, VR_tau2_applied};
+    static const unsigned outputs[] = {VR_tau1, VR_tau2};
+    double *v = m->v, tau[2];
+    char a[32], b[32];
+    unsigned i;
+    (void)h;
+    for (i = 0; i < sizeof inputs / sizeof inputs[0]; i++) {
+        if (!isfinite(v[inputs[i]])) {
+            fx_format_number(a, sizeof a, v[inputs[i]]);
+            fx_format_number(b, sizeof b, t);
+            fx_append(msg, size, "input %s = %s at t = %s: must be finite",
+                      fx_variables[inputs[i]].name, a, b);
+            return -1;
+        }
+    }
+    fx_torque_tau(&m->nominal, v[VR_v1], v[VR_v2], v[VR_q1], v[VR_q2], v[VR_qd1], v[VR_qd2],
+                  tau);
+    v[VR_tau1] = tau[0];
+    v[VR_tau2] = tau[1];
+    for (i = 0; i < sizeof outputs / sizeof outputs[0]; i++) {
+        if (!isfinite(v[outputs[i]])) {
+            fx_format_number(a, sizeof a, v[outputs[i]]);
+            fx_format_number(b, sizeof b, t);
+            fx_append(msg, size, "%s = %s at t = %s: the torque overflowed",
+                      fx_variables[outputs[i]].name, a, b);
+            return -1;
+        }
+    }
+    m->last[0] = v[VR_v1];
+    m->last[1] = v[VR_v2];
+    m->last[2] = v[VR_q2];
+    m->last[3] = tau[0];
+    m->last[4] = tau[1];
+    fx_torque_publish_applied(m);
+    return 0;
+}
+
+int fx_model_valid(const FxModel *m)
+{
+    (void)m;
+    return 1;
+}
