@@ -133,3 +133,154 @@ def test_nominal_both_joints_settle_below_1e_3_rad_by_2_5_s(library):
         e1 = np.abs(tr[f"e1_{i}"])
         assert e1[0] == pytest.approx(1.0) and np.max(e1[t >= 2.5]) < 1e-3, i
         assert np.max(e1[(t > 1.0) & (t < 2.0)]) > 1e-3        # not before: the bound bites
+
+
+# -- the FMUs (slow: the fmus fixture builds them) -------------------------------------------
+from fxsmc import engines                                      # noqa: E402
+from fxsmc.cli import main                                     # noqa: E402
+from fxsmc.engines import omsimulator                          # noqa: E402
+from fxsmc.engines.trace import SimulationError                # noqa: E402
+from fxsmc.fmi.build import ssp_key                            # noqa: E402
+from fxsmc.results import validate                             # noqa: E402
+from conftest import require_tool                              # noqa: E402
+
+GAUSS_SEIDEL = validate.load_tolerances(REF / "two-link-arm" / "tolerances-gauss-seidel.json")
+JACOBI = validate.load_tolerances(REF / "two-link-arm" / "tolerances-jacobi.json")
+
+
+@pytest.fixture(scope="module")
+def arm_ssp(fmus):
+    return fmus[ssp_key(ARM)]
+
+
+def failures(trace, name, tmp_path, tolerances):
+    """The signals of `trace` outside the committed tolerances of set `name`'s golden."""
+    path = tmp_path / f"{name}.csv"
+    traces.write_csv(path, trace, ARM.columns)
+    return [(r.name, r.worst, r.worst_time) for r in
+            validate.compare_each(path, golden.path(REF, ARM, name), tolerances)
+            if not r.passed]
+
+
+@pytest.fixture(scope="module")
+def jacobi(arm_ssp):
+    """Our fmpy master's trace of every set in Jacobi order."""
+    return {name: engines.run(ARM.values(name), "fmpy", order="jacobi", ssp=arm_ssp)
+            for name in SETS}
+
+
+def test_the_ssp_holds_every_set_as_its_record_says(arm_ssp):
+    system = ssp.load(arm_ssp)
+    assert system.spec is ARM and sorted(system.parameter_sets) == sorted(SETS)
+    assert {c.name: c.fmu.name for c in system.components.values()} == {
+        c: m.fmu_file("native") for c, m in ARM.components.items()}
+    # both controllers run the very file the single-link loop runs
+    assert system.components["controller1"].fmu == system.components["controller2"].fmu
+    for name in SETS:
+        read = ssp.read_set(system, name)
+        assert read == {k: v for k, v in ARM.values(name).items() if k not in ("step", "stop")}
+
+
+@pytest.mark.parametrize("name", SETS)
+def test_fmpy_gauss_seidel_equals_the_library_bit_for_bit(arm_ssp, library, tmp_path, name):
+    trace = engines.run(ARM.values(name), "fmpy", ssp=arm_ssp)
+    for c in ARM.columns:
+        assert np.array_equal(trace[c], library[name][c]), c
+    assert failures(trace, name, tmp_path, GAUSS_SEIDEL) == []
+
+
+def test_the_fmi3_fmus_and_the_pythonfmu_ones_give_the_library_loop_too(arm_ssp):
+    v = ARM.values("payload-plus30", stop=1.0)
+    lib = inprocess_arm.run(v)
+    fmi3 = engines.run(v, "fmpy", ssp=arm_ssp, controller_fmu="fmi3", plant_fmu="fmi3")
+    python = engines.run(v, "fmpy", ssp=arm_ssp, controller_fmu="python", plant_fmu="python")
+    for c in ARM.columns:
+        assert np.array_equal(fmi3[c], lib[c]), c
+        np.testing.assert_allclose(python[c], lib[c], rtol=1e-12, atol=1e-12, err_msg=c)
+
+
+@pytest.mark.parametrize("name", SETS)
+def test_fmpy_jacobi_passes_the_golden_trace_with_the_jacobi_tolerances(jacobi, tmp_path,
+                                                                        name):
+    assert failures(jacobi[name], name, tmp_path, JACOBI) == []
+
+
+def test_a_wrong_set_or_the_other_joint_fails_the_committed_tolerances(arm_ssp, jacobi,
+                                                                       tmp_path):
+    """Negative controls: the payload set's FMU run against the nominal golden (Gauss-Seidel
+    tolerances), joint 2 read as joint 1 (Jacobi tolerances), Li's law on the wrong joint."""
+    wrong = engines.run(ARM.values("payload-plus30"), "fmpy", ssp=arm_ssp)
+    assert {"tau_1", "d_hat_1", "e1_1"} <= {f[0] for f in failures(wrong, "nominal", tmp_path,
+                                                                   GAUSS_SEIDEL)}
+    swapped = {f[0] for f in failures(swap_joints(jacobi["nominal"]), "nominal", tmp_path,
+                                      JACOBI)}
+    assert {"q_1", "q_ref_1", "e1_1", "q_2", "q_ref_2"} <= swapped
+    assert {"e1_1", "e1_2", "v_1", "v_2"} <= {f[0] for f in failures(
+        jacobi["li-joint2"], "li-joint1", tmp_path, JACOBI)}
+
+
+@pytest.mark.omsimulator
+@pytest.mark.parametrize("name", SETS)
+def test_omsimulator_passes_the_golden_trace_and_equals_our_jacobi_master(arm_ssp, jacobi,
+                                                                          tmp_path, name):
+    """OMSimulator reads the SSD with its own parser (units checked: the controllers' u and
+    u_applied connectors carry rad/s2 here) and propagates the torque block's direct
+    feedthrough as our master does: equal to 1e-8 (measured: 3.5e-9, Li's law on joint 1;
+    its clock is a sum of steps)."""
+    require_tool("OMSimulator", find=omsimulator.find)
+    log = []
+    trace = engines.run(ARM.values(name), "omsimulator", order="jacobi", ssp=arm_ssp, log=log)
+    assert log == []
+    assert failures(trace, name, tmp_path, JACOBI) == []
+    for c in ARM.columns:
+        np.testing.assert_allclose(trace[c], jacobi[name][c], rtol=1e-8, atol=1e-8, err_msg=c)
+
+
+@pytest.mark.libcosim
+def test_libcosim_does_not_carry_the_torque_blocks_feedthrough_and_the_arm_diverges(arm_ssp):
+    """Known limitation (docs/two-link-arm.md): libcosim 0.10 reads each FMU's outputs right
+    after its step and passes them on once per step, so the torque block's v_applied, which
+    depends directly on the arm's tau_applied, reaches the controllers one exchange late;
+    their observers take that mismatch for a disturbance and the arm diverges within 0.1 s.
+    Our Jacobi master, which reads v_applied again after the arm's step, runs the same set."""
+    v = ARM.values("nominal", stop=0.2)
+    with pytest.raises(SimulationError, match="the arm diverged"):
+        engines.run(v, "libcosim", order="jacobi", ssp=arm_ssp)
+    ours = engines.run(v, "fmpy", order="jacobi", ssp=arm_ssp)
+    assert np.max(np.abs(ours["q_1"])) < 1.5
+
+
+def test_the_cli_runs_a_set_per_joint_and_applies_it_to_the_right_joint(arm_ssp, library,
+                                                                        tmp_path, capsys):
+    out = tmp_path / "li2"
+    assert main(["simulate", "--ssp", str(arm_ssp), "--parameter-set", "li-joint2",
+                 "--engine", "fmpy", "--out", str(out)]) == 0
+    trace = traces.read_csv(out / "trace.csv")
+    li2 = golden.max_deviation(trace, golden.decimate(library["li-joint2"], 1), SIGNALS)
+    assert all(d == 0.0 for d, _ in li2.values())
+    li1 = golden.max_deviation(trace, golden.decimate(library["li-joint1"], 1), ["e1_1"])
+    assert li1["e1_1"][0] > 1e-2
+    import json
+    m = json.loads((out / "metrics.json").read_text())
+    assert set(m) == {"joint1", "joint2"} and m["joint2"]["settling_time"]["0.001"] < 1.0
+    assert (out / "plot.png").is_file()
+    assert "li-joint2: joint1: IAE" in capsys.readouterr().out
+    # a qualified --set reaches its own controller only
+    assert main(["simulate", "--ssp", str(arm_ssp), "--set", "controller2.lambda1=4",
+                 "--stop", "0.5", "--engine", "fmpy", "--out", str(tmp_path / "q")]) == 0
+    q = traces.read_csv(tmp_path / "q" / "trace.csv")
+    ref = inprocess_arm.run(ARM.values("nominal", **{"controller2.lambda1": 4.0}, stop=0.5))
+    assert np.array_equal(q["S_2"], ref["S_2"]) and np.array_equal(q["S_1"], ref["S_1"])
+    assert not np.array_equal(q["S_2"], library["nominal"]["S_2"][:501])
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--engine", "native"], "--engine native runs the single-link loop only"),
+    (["--set", "controller3.lambda1=2"], "no component 'controller3'"),
+    (["--set", "controller1.sigma=2"], "sigma = 2.0: must be in (0, 1)"),
+])
+def test_the_cli_refuses_a_bad_arm_request_in_one_line(arm_ssp, tmp_path, capsys, argv,
+                                                       message):
+    assert main(["simulate", "--ssp", str(arm_ssp), *argv, "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1 and not (tmp_path / "o").exists()

@@ -218,8 +218,9 @@ def _loop(units, connections, h, n, order, progress, spec=systems.CLOSED_LOOP):
     in_port = {u: units[u].port([bv for *_, bv in wiring[u]]) for u in units if wiring[u]}
     sources = {u: [(a, i) for a, i, _ in wiring[u]] for u in in_port}
     # Outputs that depend directly on inputs (the torque block's v_applied on what the arm
-    # applied): in Gauss-Seidel order those inputs are set again once every unit has
-    # stepped, and the outputs read, so that the next instant sees this step's values.
+    # applied): once every unit has stepped, those inputs are set from the new outputs and
+    # the outputs read again, so that the next exchange carries this step's values (what
+    # OMSimulator's master does in the order of its dependency graph).
     feed = {u: [w for w in wiring[u] if w[2] in _feedthrough(spec, u)] for u in units}
     feed = {u: (units[u].port([bv for *_, bv in w]), [(a, i) for a, i, _ in w])
             for u, w in feed.items() if w}
@@ -240,7 +241,7 @@ def _loop(units, connections, h, n, order, progress, spec=systems.CLOSED_LOOP):
                 in_port[u].set([cache[a][i] for a, i in sources[u]])
             units[u].step(t, h)
             cache[u] = out_port[u].get()
-        if not jacobi and k < n:
+        if k < n:
             for u, (port, src) in feed.items():
                 port.set([cache[a][i] for a, i in src])
                 cache[u] = out_port[u].get()

@@ -44,6 +44,12 @@ def fmu_files():
         [s.file for s in SYSTEMS]
 
 
+def ssp_key(spec):
+    """The key of a system's SSP in what `build` returns: its name ("ClosedLoop"), or its
+    file name where a model has that name (the FMU TwoLinkArm.fmu is "TwoLinkArm")."""
+    return spec.file if spec.name in models.BY_NAME else spec.name
+
+
 def build_python(out, log=print, models=models.MODELS):
     """The pythonfmu FMU of each model's face into `out`; returns {file stem: path}."""
     from pythonfmu.builder import FmuBuilder
@@ -82,8 +88,8 @@ def build(out=DEFAULT_OUT, log=print, platforms=None):
     built.update(native.build_native(out, log=log, targets=targets))
     for spec in SYSTEMS:
         log(f"build: {spec.file}")
-        built[spec.name] = ssp.pack(out / spec.file, built, resources.source(spec.sources),
-                                    spec)
+        built[ssp_key(spec)] = ssp.pack(out / spec.file, built,
+                                        resources.source(spec.sources), spec)
     for name, lib in engine_library.build_all(out, log, targets).items():
         built[f"engine-{name}"] = lib
     return built

@@ -138,10 +138,14 @@ def ssd_document(parameter_set=None, step=1e-3, stop=10.0, spec=CLOSED_LOOP):
         conns = ET.SubElement(c, "ssd:Connectors")
         for kind, specs in (("input", model.inputs), ("output", model.outputs)):
             for sig in specs:
+                unit = spec.connector_units.get((comp, sig.name), sig.unit)
+                text = sig.description if unit == sig.unit else (
+                    f"{sig.description} (in this system {unit}, the FMU declares {sig.unit}:"
+                    f" with input_gain = 1 rad/(s2.N.m) the value is an acceleration)")
                 k = ET.SubElement(conns, "ssd:Connector", name=sig.name, kind=kind,
-                                  description=sig.description)
-                ET.SubElement(k, "ssc:Real", unit=sig.unit)
-                used.add(sig.unit)
+                                  description=text)
+                ET.SubElement(k, "ssc:Real", unit=unit)
+                used.add(unit)
         binds = ET.SubElement(c, "ssd:ParameterBindings")
         ET.SubElement(binds, "ssd:ParameterBinding", source=ssv_name(parameter_set, comp))
     cons = ET.SubElement(system, "ssd:Connections")

@@ -13,7 +13,7 @@ a qualified name wins over the plain one (`value`). Such a system's values also 
 "system": its name, so that an engine knows which loop to run.
 """
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from fxsmc import models, parameters, scenarios
 
@@ -32,6 +32,9 @@ class SystemSpec:
     watch: tuple                # columns whose size tells that the loop diverged
     default_set: str            # the set the SSD binds
     per_component: bool = False  # values qualified "component.name" (names repeat)
+    # (component, connector) -> the unit its SSD connector declares where it is not its
+    # FMU variable's (the arm's controllers: see ARM_CONNECTOR_UNITS)
+    connector_units: dict = field(default_factory=dict)
 
     @property
     def file(self):
@@ -185,6 +188,18 @@ def _arm_trace():
     return trace
 
 
+# FixedTimeSMC's u and u_applied are declared N.m: it was written for a torque-driven plant,
+# x2' = f + b u + d with b = 1/m. Here each instance runs with b = input_gain = 1
+# rad/(s2.N.m), so the number it outputs is its joint's acceleration command, in rad/s2,
+# which the torque block's v inputs (and v_applied outputs) declare. The FMU is unchanged;
+# in this system its two connectors carry accelerations, and the SSD says so: without it a
+# tool that checks units refuses the connection (OMSimulator 3.0: "Unit mismatch in
+# connection: controller1.u -> torque.v1"; N.m and rad/s2 have different dimensions, and
+# no unit conversion turns one into the other, only the gain b).
+ARM_CONNECTOR_UNITS = {(f"controller{i}", c): "rad/s2" for i in JOINTS
+                       for c in ("u", "u_applied")}
+
+
 def _two_link_arm():
     arm, torque = models.BY_NAME.get("TwoLinkArm"), models.BY_NAME.get("ComputedTorque")
     if arm is None or torque is None:
@@ -200,7 +215,7 @@ def _two_link_arm():
         frozenset({"controller1", "controller2", "torque"}),
         ("controller1", "controller2", "torque", "arm"),
         tuple(joint_column(s, i) for i in JOINTS for s in ("q", "qd")),
-        "nominal", per_component=True)
+        "nominal", per_component=True, connector_units=ARM_CONNECTOR_UNITS)
 
 
 TWO_LINK_ARM = _two_link_arm()
