@@ -155,13 +155,39 @@ def cmd_scenarios(args):
 
 
 def cmd_bounds(args):
+    if args.parameter_set and not args.ssp:
+        raise UsageError("--parameter-set goes with --ssp")
     values = _values(args)
+    if values.get("system"):
+        return _joint_bounds(args, values)
+    if args.v_max is not None or args.qd_max is not None:
+        raise UsageError("--v-max and --qd-max go with --ssp TwoLinkArm.ssp")
     rows = bounds.compute(values, bounds.disturbance_bound(values), args.d_tilde_max)
     if args.json:
         print(json.dumps([b.as_dict() for b in rows], indent=2))
         return
+    _print_bounds(rows)
+
+
+def _joint_bounds(args, values):
+    """`fxsmc bounds` of the two-link arm: each joint's lumped disturbance bound, then its
+    controller's bounds (fxsmc.campaigns.arm.joint_bounds)."""
+    from fxsmc.campaigns import arm
+    joints = arm.joint_bounds(values, args.d_tilde_max, args.v_max, args.qd_max)
+    if args.json:
+        print(json.dumps([{"joint": j, "lumped_disturbance_bound": d, "why": why,
+                           "bounds": [b.as_dict() for b in rows]}
+                          for j, d, why, rows in joints], indent=2))
+        return
+    for j, d, why, rows in joints:
+        shown = "unknown" if d is None else f"{d:.4g} rad/s2"
+        print(f"joint {j}: lumped disturbance |delta{j}| <= {shown} ({why})")
+        _print_bounds(rows, "  ")
+
+
+def _print_bounds(rows, indent=""):
     for b in rows:
-        head = f"{b.name:6s} {b.theorem:16s}"
+        head = f"{indent}{b.name:6s} {b.theorem:16s}"
         if b.guaranteed:
             print(f"{head} {b.value:8.4f} s   {b.meaning}")
         else:
@@ -505,6 +531,13 @@ def build_parser():
     s.add_argument("--d-tilde-max", type=float, metavar="X",
                    help="assert sup|d - d_hat| <= X for the reaching condition (default: the "
                    "observer's guarantee alpha*sigma_obs, or sup|d|/m without observer)")
+    s.add_argument("--ssp", metavar="PATH", help="instead: the system of this SSP (the "
+                   "two-link arm: each joint's bounds and its lumped disturbance)")
+    s.add_argument("--parameter-set", metavar="NAME", help="with --ssp: the set")
+    s.add_argument("--v-max", type=float, metavar="V", help="arm with a model mismatch: "
+                   "assume |v| <= V rad/s2 to bound the lumped disturbance")
+    s.add_argument("--qd-max", type=float, metavar="W", help="arm with a model mismatch: "
+                   "assume |q'| <= W rad/s to bound the lumped disturbance")
     s.add_argument("--json", action="store_true", help="print JSON")
     s.set_defaults(func=cmd_bounds)
 
