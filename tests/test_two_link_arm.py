@@ -284,3 +284,77 @@ def test_the_cli_refuses_a_bad_arm_request_in_one_line(arm_ssp, tmp_path, capsys
     assert main(["simulate", "--ssp", str(arm_ssp), *argv, "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1 and not (tmp_path / "o").exists()
+
+
+# -- bounds and campaign -----------------------------------------------------------------
+from fxsmc.arm.dynamics import Links                           # noqa: E402
+from fxsmc.campaigns import arm as arm_campaign, campaign      # noqa: E402
+
+
+def test_the_lumped_disturbance_bound_is_the_largest_row_of_the_inverse_inertia():
+    """Nominal: sup over q2 of |(M^-1)_j1| 2.5 + |(M^-1)_j2| 0.5 (Example 1's d on joint 1,
+    0.5 sin 2t on joint 2), against numpy's inverse on a grid ten times finer; a mismatch
+    has no bound unless one assumes |v| and |q'|, and then a larger one, growing with them."""
+    v = ARM.values("nominal")
+    bound = arm_campaign.lumped_disturbance_bound(v)
+    links = Links.of(arm_campaign._component(v, "arm"))
+    q2 = np.linspace(0.0, 2.0 * np.pi, 36001)
+    m11, m12, m22 = (np.array([arm_campaign.M(links, x)[k] for x in q2]) for k in range(3))
+    inv = np.linalg.inv(np.stack([np.stack([m11, m12], -1), np.stack([m12, m22], -1)], -2))
+    for r, j in enumerate((1, 2)):
+        want = np.max(np.abs(inv[:, r, 0])) * 2.5 + np.max(np.abs(inv[:, r, 1])) * 0.5
+        assert bound[j][0] == pytest.approx(want, rel=1e-6)
+    assert bound[1][0] == pytest.approx(2.011, abs=1e-3) and bound[2][0] == pytest.approx(
+        6.718, abs=1e-3)
+    plus = ARM.values("payload-plus30")
+    assert all(b is None for b, _ in arm_campaign.lumped_disturbance_bound(plus).values())
+    small = arm_campaign.lumped_disturbance_bound(plus, v_max=100.0, qd_max=2.0)
+    large = arm_campaign.lumped_disturbance_bound(plus, v_max=200.0, qd_max=5.0)
+    for j in (1, 2):
+        assert bound[j][0] < small[j][0] < large[j][0]
+    assert large[1][0] == pytest.approx(380.86, abs=0.01)
+
+
+def test_bounds_per_joint_on_the_command_line(arm_ssp, capsys):
+    assert main(["bounds", "--ssp", str(arm_ssp), "--parameter-set", "li-joint1"]) == 0
+    out = capsys.readouterr().out
+    assert out.count("joint 1: lumped disturbance |delta1| <= 2.011 rad/s2") == 1
+    assert "joint 2: lumped disturbance |delta2| <= 6.718 rad/s2" in out
+    assert "not guaranteed: needs gamma*k2 = 0.1342 > sup|d - d_hat| = 5" in out
+    assert main(["bounds", "--ssp", str(arm_ssp), "--parameter-set", "payload-plus30",
+                 "--v-max", "200", "--qd-max", "5", "--d-tilde-max", "0.1"]) == 0
+    out = capsys.readouterr().out
+    assert "|delta1| <= 380.9 rad/s2" in out
+    t_r = [line for line in out.splitlines() if line.startswith("  t_r ")]
+    assert len(t_r) == 2 and all("1.9087 s" in line for line in t_r)   # gamma*k2 > 0.1
+    assert main(["bounds", "--v-max", "200"]) == 2
+
+
+def test_a_campaign_run_of_the_arm_is_the_library_run_and_a_divergence_is_a_failed_row():
+    fixed = {"reference2.ref_phase": 0.0, "stop": 3.0}
+    vary = campaign.parse_vary("arm.q1_0+arm.q2_0=0.5,100")
+    assert vary.name == "arm.q1_0+arm.q2_0" and vary.values == (0.5, 100.0)
+    ok = campaign.run_one("TwoLinkArm:nominal", fixed, {vary.name: 0.5})
+    v = ARM.values("nominal", **fixed, **{"arm.q1_0": 0.5, "arm.q2_0": 0.5})
+    assert ok == dict(arm_campaign.metric_row(inprocess_arm.run(v), v), status="ok", error="")
+    assert 2.0 < ok["settling_0.001_1"] < 2.5 and 2.0 < ok["settling_0.001_2"] < 2.5
+    bad = campaign.run_one("TwoLinkArm:nominal", fixed, {vary.name: 100.0})
+    assert bad["status"] == "failed" and "Diverged" in bad["error"]
+    assert set(bad) == set(arm_campaign.METRIC_COLUMNS) | {"status", "error"}
+    with pytest.raises(campaign.SpecError, match="take different values"):
+        campaign.parse_vary("arm.q1_0+controller1.controller=1,2")
+
+
+@pytest.mark.slow  # a Dask LocalCluster
+def test_sweep_of_the_arm_writes_per_joint_rows_and_its_summary(arm_ssp, tmp_path, capsys):
+    out = tmp_path / "sweep"
+    assert main(["sweep", "--ssp", str(arm_ssp), "--set", "reference2.ref_phase=0",
+                 "--vary", "arm.q1_0+arm.q2_0=log:1e-1:1e1:3", "--vary", "arm.m2=2.5,3.25",
+                 "--stop", "3", "--workers", "2", "--out", str(out)]) == 0
+    assert "6 runs (6 ok, 0 failed, inprocess engine," in capsys.readouterr().out
+    import csv
+    rows = list(csv.DictReader(open(out / "runs.csv")))
+    assert len(rows) == 6 and all(float(r["settling_0.001_2"]) < 3.0 for r in rows)
+    text = (out / "summary.md").read_text()
+    assert "## joint 1: settling time into |e1| <= 0.001 rad" in text and "runs/s" in text
+    assert (out / "settling.png").read_bytes()[:4] == b"\x89PNG"

@@ -317,18 +317,12 @@ def _campaign_opts(args):
 def cmd_sweep(args):
     from fxsmc.campaigns import campaign, studies
     _campaign_opts(args)
+    if bool(args.scenario) == bool(args.ssp):
+        raise UsageError("give either --scenario NAME or --ssp PATH")
+    if args.ssp:
+        return _sweep_system(args)
     scenarios.overrides(args.scenario)
-    if not args.vary:
-        raise UsageError("give at least one --vary NAME=SPEC")
-    if args.samples < 1:
-        raise UsageError(f"--samples {args.samples}: must be >= 1")
-    try:
-        varies = [campaign.parse_vary(v) for v in args.vary]
-    except campaign.SpecError as exc:
-        raise UsageError(str(exc)) from None
-    fixed = _set_pairs(args.set)
-    if args.stop is not None:
-        fixed["stop"] = parameters.lookup("stop").parse(str(args.stop))
+    varies, fixed = _sweep_plan(args)
     scenarios.values(args.scenario, **fixed)          # a bad --set fails before any run
     engine = args.engine or campaign.default_engine()
     try:
@@ -341,6 +335,58 @@ def cmd_sweep(args):
     ok = sum(r["status"] == "ok" for r in rows)
     print(f"{len(rows)} runs ({ok} ok, {len(rows) - ok} failed, {engine} engine) -> "
           f"{args.out}/runs.csv, summary.md, metrics.png")
+
+
+def _sweep_plan(args):
+    """(varies, fixed) of a sweep's --vary, --set, --stop; UsageError on a bad one."""
+    from fxsmc.campaigns import campaign
+    if not args.vary:
+        raise UsageError("give at least one --vary NAME=SPEC")
+    if args.samples < 1:
+        raise UsageError(f"--samples {args.samples}: must be >= 1")
+    try:
+        varies = [campaign.parse_vary(v) for v in args.vary]
+    except campaign.SpecError as exc:
+        raise UsageError(str(exc)) from None
+    fixed = _set_pairs(args.set)
+    if args.stop is not None:
+        fixed["stop"] = parameters.lookup("stop").parse(str(args.stop))
+    return varies, fixed
+
+
+def _sweep_system(args):
+    """`fxsmc sweep --ssp PATH`: a campaign on the SSP's system (the two-link arm), one row
+    of per-joint metrics per run; on the in-process engine unless --engine fmpy (the SSP's
+    FMUs). Prints runs/s."""
+    import time
+    from fxsmc.campaigns import arm, campaign
+    from fxsmc.fmi import ssp
+    if not os.path.exists(args.ssp):
+        raise UsageError(f"--ssp {args.ssp}: no such file")
+    spec = ssp.load(args.ssp).spec
+    if not spec.per_component:
+        raise UsageError("--ssp: sweep the single-link loop with --scenario NAME")
+    set_name = args.parameter_set or spec.default_set
+    scenario = f"{spec.name}:{set_name}"
+    varies, fixed = _sweep_plan(args)
+    values = campaign.scenario_values(scenario, fixed)    # bad names fail before any run
+    _check_parameters(values)
+    engine = args.engine or "inprocess"
+    if engine not in ("inprocess", "fmpy"):
+        raise UsageError(f"--engine {engine}: a sweep of {spec.name} runs on inprocess or fmpy")
+    t0 = time.perf_counter()
+    try:
+        rows = campaign.execute(args.out, scenario, varies, fixed, args.samples, args.seed,
+                                engine, args.scheduler, args.workers, args.resume,
+                                ssp=args.ssp if engine == "fmpy" else None)
+    except campaign.SpecError as exc:
+        raise UsageError(str(exc)) from None
+    seconds = time.perf_counter() - t0
+    arm.summary(args.out, rows, varies, f"Sweep of {spec.name}, set {set_name}", engine,
+                seconds)
+    ok = sum(r["status"] == "ok" for r in rows)
+    print(f"{len(rows)} runs ({ok} ok, {len(rows) - ok} failed, {engine} engine, "
+          f"{len(rows) / seconds:.2f} runs/s) -> {args.out}/runs.csv, summary.md, settling.png")
 
 
 def cmd_study(args):
@@ -614,7 +660,12 @@ def build_parser():
 
     s = sub.add_parser("sweep", help="a campaign of closed-loop runs over varied parameters, "
                        "on Dask: DIR/runs.csv, summary.md, metrics.png")
-    s.add_argument("--scenario", required=True)
+    s.add_argument("--scenario", help="the single-link loop's scenario")
+    s.add_argument("--ssp", metavar="PATH", help="instead: the system of this SSP "
+                   "(TwoLinkArm.ssp: names qualified by component, arm.q1_0; A+B varies "
+                   "both together)")
+    s.add_argument("--parameter-set", metavar="NAME", help="with --ssp: the set to start "
+                   "from (default: the one its SSD binds)")
     s.add_argument("--vary", action="append", metavar="NAME=SPEC", help="vary a parameter: "
                    "1,2,5 | lin:A:B:N | log:A:B:N (add :pm for ± pairs) | normal:MU:SD | "
                    "uniform:A:B (repeatable)")

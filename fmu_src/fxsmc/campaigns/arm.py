@@ -132,3 +132,76 @@ def metric_row(trace, values):
     if not all(math.isfinite(row[f"IAE_{j}"]) for j in JOINTS):
         raise ArithmeticError("a metric is not finite")
     return row
+
+
+def _num(x):
+    try:
+        return float(x)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def summary(out, rows, varies, title, engine, seconds=None, band="0.001"):
+    """DIR/summary.md and DIR/settling.png of an arm sweep: per joint, the settling time
+    into |e1| <= band (and the largest reach time of |S| <= sigma) against each numeric
+    varied value, one column per value of the others; `seconds`: the campaign's wall time,
+    for runs/s. Returns {joint: largest settling time of the ok runs (None: some never
+    settled)}."""
+    import os
+    from collections import defaultdict
+    from fxsmc.results import plots
+    ok = [r for r in rows if r["status"] == "ok"]
+    failed = [r for r in rows if r["status"] != "ok"]
+    lines = [f"# {title}\n", f"{len(rows)} runs: {len(ok)} ok, {len(failed)} failed; "
+             f"engine {engine}" + (f"; {len(rows) / seconds:.2f} runs/s ({seconds:.1f} s)"
+                                   if seconds else "") + ".\n"]
+    for r in failed[:5]:
+        lines.append(f"- failed: {', '.join(f'{v.name} = {r[v.name]}' for v in varies)}: "
+                     f"{r['error']}")
+    if failed:
+        lines.append("")
+    numeric = [v for v in varies if v.values and all(isinstance(x, float) for x in v.values)]
+    x_var = max(numeric, key=lambda v: len(v.values)) if numeric else None
+    others = [v for v in varies if v is not x_var]
+    worst = {}
+    plt = plots.pyplot("settling.png")
+    fig, ax = plt.subplots(1, len(JOINTS), figsize=(11, 4), squeeze=False)
+    for col, j in enumerate(JOINTS):
+        key = f"settling_{band}_{j}"
+        times = [_num(r[key]) for r in ok]
+        worst[j] = None if any(math.isnan(t) for t in times) or failed else max(times,
+                                                                                 default=None)
+        if x_var is None:
+            continue
+        groups = defaultdict(dict)
+        for r in ok:
+            label = ", ".join(f"{v.name} = {r[v.name]}" for v in others) or "all"
+            groups[label][_num(r[x_var.name])] = (_num(r[key]), _num(r[f"reach_time_S_{j}"]))
+        lines.append(f"## joint {j}: settling time into |e1| <= {band} rad [s] against "
+                     f"{x_var.name}\n")
+        labels = sorted(groups)
+        lines.append(f"| {x_var.name} | " + " | ".join(labels) + " |")
+        lines.append("|---" * (len(labels) + 1) + "|")
+        for x in sorted({k for g in groups.values() for k in g}):
+            cells = [groups[g].get(x, (math.nan, math.nan))[0] for g in labels]
+            lines.append(f"| {x:g} | " + " | ".join(
+                "never" if math.isnan(c) else f"{c:.3f}" for c in cells) + " |")
+        lines.append("")
+        for g in labels:
+            xs = sorted(groups[g])
+            a = ax[0, col]
+            a.plot([abs(x) for x in xs], [groups[g][x][0] for x in xs], ".-", label=g)
+        ax[0, col].set_xscale("log")
+        ax[0, col].set_xlabel(f"|{x_var.name}|")
+        ax[0, col].set_ylabel(f"settling into |e1| <= {band} [s]")
+        ax[0, col].set_title(f"joint {j}")
+        ax[0, col].grid(True, alpha=0.3)
+        ax[0, col].legend(fontsize=7)
+    plots.save(fig, os.path.join(out, "settling.png"), dpi=100)
+    lines.append("![settling time against the varied initial error](settling.png)\n")
+    lines.append("Largest settling time per joint: " + ", ".join(
+        f"joint {j}: {'some run never settled' if t is None else f'{t:.3f} s'}"
+        for j, t in worst.items()) + ".\n")
+    with open(os.path.join(out, "summary.md"), "w") as fh:
+        fh.write("\n".join(lines) + "\n")
+    return worst

@@ -12,6 +12,11 @@ SPEC forms:
     log:A:B:N                    N values evenly spaced in log10 from A to B (A, B > 0)
     ...:pm                       lin/log: each value and its negative (± pairs)
     normal:MU:SD | uniform:A:B   a distribution (Monte Carlo)
+
+A campaign on a system whose components share names (the two-link arm, `fxsmc sweep --ssp
+TwoLinkArm.ssp`) has the scenario "<System>:<set>" (fxsmc.fmi.systems), qualified names
+(`arm.m2`), names joined by "+" that take the same value (`arm.q1_0+arm.q2_0`), and one
+metric column per joint (fxsmc.campaigns.arm.METRIC_COLUMNS).
 """
 import csv
 import hashlib
@@ -25,6 +30,7 @@ import time
 from dataclasses import dataclass
 
 from fxsmc import engines, extras, parameters, scenarios
+from fxsmc.fmi import systems
 from fxsmc.paper.sampled import check_parameters
 from fxsmc.results import metrics
 
@@ -60,10 +66,13 @@ def parse_vary(text):
     name, spec = name.strip(), spec.strip()
     if not eq or not spec:
         raise SpecError(f"--vary {text!r}: expected NAME=SPEC")
-    try:
-        row = parameters.lookup(name)
+    try:          # "a+b": both names take each value; "component.name": that component's
+        rows = [parameters.lookup(n.rpartition(".")[2]) for n in name.split("+")]
     except parameters.ParameterError as exc:
         raise SpecError(str(exc)) from None
+    row = rows[0]
+    if len({(r.kind, r.range, r.choices) for r in rows}) > 1:
+        raise SpecError(f"--vary {name}: the names joined by '+' take different values")
     head, _, rest = spec.partition(":")
     if head in ("lin", "log"):
         parts = rest.split(":")
@@ -128,12 +137,47 @@ def run_key(index, varied):
     return f"{index}-{hashlib.sha1(text.encode()).hexdigest()[:10]}"
 
 
+def system_of(scenario):
+    """(system record, set) of a campaign's scenario "<System>:<set>", or None for a
+    scenario of the single-link loop."""
+    name, sep, set_name = scenario.partition(":")
+    if not sep:
+        return None
+    if name not in systems.BY_NAME:
+        raise SpecError(f"unknown system {name!r} (one of: {', '.join(systems.BY_NAME)})")
+    return systems.BY_NAME[name], set_name
+
+
+def scenario_values(scenario, changes):
+    """The resolved values of a campaign's scenario with `changes` ("a+b" keys set both)."""
+    changes = {n: v for key, v in changes.items() for n in key.split("+")}
+    system = system_of(scenario)
+    if system is None:
+        return scenarios.values(scenario, **changes)
+    spec, set_name = system
+    return spec.values(set_name, **changes)
+
+
+def metric_columns(scenario):
+    """The metric columns of a campaign's runs.csv: one set per joint for the arm."""
+    if system_of(scenario) is None:
+        return METRIC_COLUMNS
+    from fxsmc.campaigns import arm
+    return arm.METRIC_COLUMNS
+
+
 def run_one(scenario, fixed, varied, engine="inprocess", ssp=None, library=None):
     """One closed loop; a row of metrics with status ok, or status failed and the reason.
     Module level, so that Dask workers can import and call it. ssp: the FMU engines' SSP;
     library: the native engine's library (both built by the campaign before it starts)."""
     try:
-        values = scenarios.values(scenario, **dict(fixed, **varied))
+        values = scenario_values(scenario, dict(fixed, **varied))
+        if values.get("system"):
+            from fxsmc.campaigns import arm
+            from fxsmc.engines import inprocess_arm
+            inprocess_arm.check_parameters(values)
+            trace = engines.run(values, engine, ssp=ssp, library=library)
+            return dict(arm.metric_row(trace, values), status="ok", error="")
         check_parameters(values)
         trace = engines.run(values, engine, ssp=ssp, library=library)   # its default order
         m = metrics.compute(trace, values["sigma"])
@@ -146,15 +190,16 @@ def run_one(scenario, fixed, varied, engine="inprocess", ssp=None, library=None)
         return dict(row, status="ok", error="")
     except Exception as exc:                     # a run's failure is data, not a crash
         reason = f"{type(exc).__name__}: {exc}".replace("\n", " ")
-        return dict({k: "" for k in METRIC_COLUMNS}, status="failed", error=reason[:300])
+        return dict({k: "" for k in metric_columns(scenario)}, status="failed",
+                    error=reason[:300])
 
 
 class Table:
     """DIR/runs.csv, appended row by row; knows which runs are done."""
 
-    def __init__(self, path, varied_names, resume):
+    def __init__(self, path, varied_names, resume, metric_columns=METRIC_COLUMNS):
         self.path = path
-        self.columns = ["run"] + list(varied_names) + METRIC_COLUMNS + ["status", "error"]
+        self.columns = ["run"] + list(varied_names) + metric_columns + ["status", "error"]
         self.done = {}
         if resume and os.path.exists(path):
             with open(path, newline="") as fh:
@@ -232,12 +277,14 @@ def run_batch(scenario, fixed, batch, engine="inprocess", ssp=None, library=None
 
 
 def execute(out, scenario, varies, fixed=None, samples=1, seed=0, engine=None,
-            scheduler=None, workers=None, resume=False, label="sweep", log=None, plan=None):
+            scheduler=None, workers=None, resume=False, label="sweep", log=None, plan=None,
+            ssp=None):
     """Run a campaign on Dask (a LocalCluster, or `scheduler`); returns the rows of
     runs.csv. Runs already in runs.csv are skipped with resume=True. engine None: the
     default_engine(). `plan`: the runs ([{name: value}]) when they are not the product of
-    `varies` (e.g. paired values). Runs go to the workers in batches (batch_size); each row
-    is still written as its batch arrives, and a failed run is still its own failed row."""
+    `varies` (e.g. paired values). `ssp`: the FMU engines' SSP (default: the packaged
+    ClosedLoop.ssp). Runs go to the workers in batches (batch_size); each row is still
+    written as its batch arrives, and a failed run is still its own failed row."""
     engine = engine or default_engine()
     check_engine(engine)
     log = log or (lambda s: print(s, file=sys.stderr, flush=True))
@@ -248,10 +295,10 @@ def execute(out, scenario, varies, fixed=None, samples=1, seed=0, engine=None,
         names = list(dict.fromkeys(v.name for v in varies))
     else:
         names = list(dict.fromkeys(k for r in plan for k in r))
-    table = Table(os.path.join(out, "runs.csv"), names, resume)
+    table = Table(os.path.join(out, "runs.csv"), names, resume, metric_columns(scenario))
     todo = [(run_key(i, r), r) for i, r in enumerate(plan)]
     todo = [(k, r) for k, r in todo if k not in table.done]
-    resources = prepare(engine, log)
+    resources = prepare(engine, log) if ssp is None else (str(ssp), None)
     progress = Progress(len(todo), f"{label} ({engine} engine)")
     try:
         if todo:
