@@ -8,7 +8,8 @@ it exit non-zero with the call number; the seed and the count reproduce it:
 
     python tests/test_fuzz.py build/out/fuzz/fuzz [MODEL] && build/out/fuzz/fuzz SEED CALLS [-v|-vv]
 
-(MODEL: FixedTimeSMC, Manipulator or Reference; default FixedTimeSMC)
+(MODEL: FixedTimeSMC, Manipulator, Reference, TwoLinkArm or ComputedTorque; default
+FixedTimeSMC)
 """
 import os
 import re
@@ -102,13 +103,15 @@ def run(fuzzer, seed, calls):
                           text=True, env=env, timeout=600)
 
 
-# The controller: 4 seeds x 250 000 calls, 1e6 calls (about 3 s); the plant and the
-# reference (the same glue): 2 seeds x 100 000 each. Each seed a fresh process whose end is
-# ASan's leak check.
+# The controller: 4 seeds x 250 000 calls, 1e6 calls (about 3 s); the plant, the
+# reference and the arm (the same glue): 2 seeds x 100 000 each; the computed torque 2 x
+# 200 000 (any of its 8 inputs made non-finite fails a step: half the steps of the others
+# succeed). Each seed a fresh process whose end is ASan's leak check.
 @pytest.mark.parametrize("model, seed", [("FixedTimeSMC", s) for s in (1, 2, 3, 4)]
-                         + [(m, s) for m in ("Manipulator", "Reference") for s in (1, 2)])
+                         + [(m, s) for m in ("Manipulator", "Reference", "TwoLinkArm",
+                                             "ComputedTorque") for s in (1, 2)])
 def test_fuzz_no_crash_no_sanitizer_report_no_leak(fuzzers, model, seed):
-    calls = 250000 if model == "FixedTimeSMC" else 100000
+    calls = {"FixedTimeSMC": 250000, "ComputedTorque": 200000}.get(model, 100000)
     result = run(fuzzers[model], seed, calls)
     assert result.returncode == 0, result.stderr[-4000:]
     assert result.stderr == ""
@@ -153,6 +156,24 @@ def test_fuzz_finds_a_planted_bug(sources, bug, tmp_path):
     result = run(build_fuzzer(tmp_path / "fuzz", sources, plant), 1, 100000)
     assert result.returncode != 0
     assert re.search(report, result.stderr), result.stderr[-2000:]
+
+
+def test_fuzz_finds_a_planted_bug_in_the_computed_torque(all_sources, tmp_path):
+    """Its outputs left unchecked: v_applied of huge applied torques overflows. (The arm
+    has no such single check to remove: a non-finite torque, disturbance or parameter makes
+    a NaN state its divergence check refuses before its output check; only huge noise
+    reaches that one, too rarely for a seed.)"""
+    old, new = "        if (!isfinite(v[outputs[i]])) {\n", "        if (0) {\n"
+
+    def plant(name, text):
+        if name != "model.c":
+            return text
+        assert old in text
+        return text.replace(old, new, 1)
+    result = run(build_fuzzer(tmp_path / "fuzz", all_sources["ComputedTorque"], plant), 1,
+                 200000)
+    assert result.returncode != 0
+    assert re.search(r"after a successful doStep, output", result.stderr), result.stderr[-2000:]
 
 
 if __name__ == "__main__":

@@ -37,8 +37,9 @@ class ComputedTorque(Fmi2Slave):
             self.fail(f"communication step size {step_size!r}: must be > 0")
         self.tau1, self.tau2 = self.law.tau(self.v1, self.v2, self.q1, self.q2, self.qd1,
                                             self.qd2)
-        if not all(math.isfinite(x) for x in (self.tau1, self.tau2)):
-            self.fail(f"the torque overflowed at t = {current_time:g}")
         self.last = (self.v1, self.v2, self.q2, self.tau1, self.tau2)
         self.publish_applied()
+        outputs = (self.tau1, self.tau2, self.v1_applied, self.v2_applied)
+        if not all(math.isfinite(x) for x in outputs):
+            self.fail(f"an output overflowed at t = {current_time:g}: {outputs}")
         return True

@@ -33,13 +33,14 @@ int fx_model_initialize(FxModel *m, double t, char *msg, size_t size)
 }
 
 /* ComputedTorque.do_step: the inputs must be finite; tau for the v, q, q' at t, held by
-   the arm until t + h; the outputs must be finite (valid nominal parameters can still
-   overflow them: m1_nominal = 1e308). */
+   the arm until t + h; then v_applied of this step and the inputs tau_applied; the outputs
+   must be finite (valid parameters and inputs can still overflow them: m1_nominal =
+   1e308). */
 int fx_model_step(FxModel *m, double t, double h, char *msg, size_t size)
 {
     static const unsigned inputs[] = {VR_v1, VR_v2, VR_q1, VR_q2, VR_qd1, VR_qd2,
                                       VR_tau1_applied, VR_tau2_applied};
-    static const unsigned outputs[] = {VR_tau1, VR_tau2};
+    static const unsigned outputs[] = {VR_tau1, VR_tau2, VR_v1_applied, VR_v2_applied};
     double *v = m->v, tau[2];
     char a[32], b[32];
     unsigned i;
@@ -57,21 +58,21 @@ int fx_model_step(FxModel *m, double t, double h, char *msg, size_t size)
                   tau);
     v[VR_tau1] = tau[0];
     v[VR_tau2] = tau[1];
-    for (i = 0; i < sizeof outputs / sizeof outputs[0]; i++) {
-        if (!isfinite(v[outputs[i]])) {
-            fx_format_number(a, sizeof a, v[outputs[i]]);
-            fx_format_number(b, sizeof b, t);
-            fx_append(msg, size, "%s = %s at t = %s: the torque overflowed",
-                      fx_variables[outputs[i]].name, a, b);
-            return -1;
-        }
-    }
     m->last[0] = v[VR_v1];
     m->last[1] = v[VR_v2];
     m->last[2] = v[VR_q2];
     m->last[3] = tau[0];
     m->last[4] = tau[1];
     fx_torque_publish_applied(m);
+    for (i = 0; i < sizeof outputs / sizeof outputs[0]; i++) {
+        if (!isfinite(v[outputs[i]])) {
+            fx_format_number(a, sizeof a, v[outputs[i]]);
+            fx_format_number(b, sizeof b, t);
+            fx_append(msg, size, "%s = %s at t = %s: the output overflowed",
+                      fx_variables[outputs[i]].name, a, b);
+            return -1;
+        }
+    }
     return 0;
 }
 

@@ -1,5 +1,5 @@
-/* fuzz.c: the FMI 2.0 and 3.0 API of a native FMU (FixedTimeSMC, Manipulator or Reference:
-   one glue, the model whose sources it is compiled with) under abuse.
+/* fuzz.c: the FMI 2.0 and 3.0 API of a native FMU (FixedTimeSMC, Manipulator, Reference,
+   TwoLinkArm or ComputedTorque: one glue, the model whose sources it is compiled with) under abuse.
 
    Compiled together with the FMU's sources/ (model.c, fmu.c, fmi2.c, fmi3.c and the generated
    fxsmc_variables.h) under -fsanitize=address,undefined -fno-sanitize-recover=all, so that
