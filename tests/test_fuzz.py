@@ -163,7 +163,9 @@ def test_fuzz_finds_a_planted_bug_in_the_computed_torque(all_sources, tmp_path):
     has no such single check to remove: a non-finite torque, disturbance or parameter makes
     a NaN state its divergence check refuses before its output check; only huge noise
     reaches that one, too rarely for a seed.)"""
-    old, new = "        if (!isfinite(v[outputs[i]])) {\n", "        if (0) {\n"
+    old = ("    return fx_check_finite(fx_variables, v, outputs, sizeof outputs / sizeof "
+           "outputs[0], t,\n                           \"the output overflowed\", msg, size);")
+    new = "    (void)outputs;\n    return 0;"
 
     def plant(name, text):
         if name != "model.c":

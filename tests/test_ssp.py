@@ -61,7 +61,8 @@ def test_package_contents_and_loop(fmus):
 def test_parameter_set_equals_scenario(fmus, name):
     values = ssp.read_set(ssp.load(fmus["ClosedLoop"]), name)
     expected = scenarios.values(name)
-    assert values == {k: v for k, v in expected.items() if k not in ("step", "stop")}
+    own = {p.name for m in ssp.COMPONENTS.values() for p in m.rows}    # the loop's rows
+    assert values == {k: v for k, v in expected.items() if k in own}
 
 
 def test_scenario_and_ssp_parameter_set_give_the_same_run(fmus, tmp_path):
@@ -231,7 +232,7 @@ def test_no_fmu_of_the_default_ssp_needs_python(fmus, tmp_path):
             imports = set(re.findall(r"(?:NEEDED|DLL Name:)\s+(\S+)", dump))
             assert imports and imports <= {"libc.so.6", "libm.so.6", "KERNEL32.dll",
                                            "msvcrt.dll"}, (lib, imports)
-    for model in models.MODELS:
+    for model in ssp.COMPONENTS.values():      # the loop's models, each packed in every kind
         assert ssp.needs_python(system.root / "resources" / model.fmu_file("python"))
 
 

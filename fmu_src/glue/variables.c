@@ -64,3 +64,23 @@ int fx_check_parameters(const FxVariable *table, unsigned n, const double *v, ch
     }
     return bad ? -1 : 0;
 }
+
+int fx_check_finite(const FxVariable *table, const double *v, const unsigned *vrs,
+                    size_t n, double t, const char *why, char *msg, size_t size)
+{
+    char a[32], b[32];
+    size_t i;
+    for (i = 0; i < n; i++) {
+        if (!isfinite(v[vrs[i]])) {
+            fx_format_number(a, sizeof a, v[vrs[i]]);
+            fx_format_number(b, sizeof b, t);
+            if (why == NULL)
+                fx_append(msg, size, "input %s = %s at t = %s: must be finite",
+                          table[vrs[i]].name, a, b);
+            else
+                fx_append(msg, size, "%s = %s at t = %s: %s", table[vrs[i]].name, a, b, why);
+            return -1;
+        }
+    }
+    return 0;
+}

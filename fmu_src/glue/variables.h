@@ -50,6 +50,12 @@ int fx_range_contains(const FxRange *r, double x);
 int fx_check_parameters(const FxVariable *table, unsigned n, const double *v, char *msg,
                         size_t size);
 
+/* Each of the n variables vrs of table must be finite: 0, or -1 with "input NAME = VALUE
+   at t = T: must be finite" (inputs) or "NAME = VALUE at t = T: WHY" (why != NULL: an
+   output) for the first that is not. */
+int fx_check_finite(const FxVariable *table, const double *v, const unsigned *vrs,
+                    size_t n, double t, const char *why, char *msg, size_t size);
+
 /* Append a formatted text to the message msg (of size bytes). */
 void fx_append(char *msg, size_t size, const char *fmt, ...);
 

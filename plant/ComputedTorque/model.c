@@ -42,18 +42,10 @@ int fx_model_step(FxModel *m, double t, double h, char *msg, size_t size)
                                       VR_tau1_applied, VR_tau2_applied};
     static const unsigned outputs[] = {VR_tau1, VR_tau2, VR_v1_applied, VR_v2_applied};
     double *v = m->v, tau[2];
-    char a[32], b[32];
-    unsigned i;
     (void)h;
-    for (i = 0; i < sizeof inputs / sizeof inputs[0]; i++) {
-        if (!isfinite(v[inputs[i]])) {
-            fx_format_number(a, sizeof a, v[inputs[i]]);
-            fx_format_number(b, sizeof b, t);
-            fx_append(msg, size, "input %s = %s at t = %s: must be finite",
-                      fx_variables[inputs[i]].name, a, b);
-            return -1;
-        }
-    }
+    if (fx_check_finite(fx_variables, v, inputs, sizeof inputs / sizeof inputs[0], t, NULL,
+                        msg, size))
+        return -1;
     fx_torque_tau(&m->nominal, v[VR_v1], v[VR_v2], v[VR_q1], v[VR_q2], v[VR_qd1], v[VR_qd2],
                   tau);
     v[VR_tau1] = tau[0];
@@ -64,16 +56,8 @@ int fx_model_step(FxModel *m, double t, double h, char *msg, size_t size)
     m->last[3] = tau[0];
     m->last[4] = tau[1];
     fx_torque_publish_applied(m);
-    for (i = 0; i < sizeof outputs / sizeof outputs[0]; i++) {
-        if (!isfinite(v[outputs[i]])) {
-            fx_format_number(a, sizeof a, v[outputs[i]]);
-            fx_format_number(b, sizeof b, t);
-            fx_append(msg, size, "%s = %s at t = %s: the output overflowed",
-                      fx_variables[outputs[i]].name, a, b);
-            return -1;
-        }
-    }
-    return 0;
+    return fx_check_finite(fx_variables, v, outputs, sizeof outputs / sizeof outputs[0], t,
+                           "the output overflowed", msg, size);
 }
 
 int fx_model_valid(const FxModel *m)

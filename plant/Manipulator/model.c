@@ -76,16 +76,9 @@ int fx_model_step(FxModel *m, double t, double h, char *msg, size_t size)
     static const unsigned inputs[] = {VR_u, VR_d_ext};
     double *v = m->v, u;
     char a[32], b[32];
-    unsigned i;
-    for (i = 0; i < sizeof inputs / sizeof inputs[0]; i++) {
-        if (!isfinite(v[inputs[i]])) {
-            fx_format_number(a, sizeof a, v[inputs[i]]);
-            fx_format_number(b, sizeof b, t);
-            fx_append(msg, size, "input %s = %s at t = %s: must be finite",
-                      fx_variables[inputs[i]].name, a, b);
-            return -1;
-        }
-    }
+    if (fx_check_finite(fx_variables, v, inputs, sizeof inputs / sizeof inputs[0], t, NULL,
+                        msg, size))
+        return -1;
     if (!(h / m->plant.max_step <= MAX_SUBSTEPS)) {
         fx_format_number(a, sizeof a, h);
         fx_format_number(b, sizeof b, m->plant.max_step);

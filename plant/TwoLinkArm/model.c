@@ -20,8 +20,6 @@ static int publish(FxModel *m, double t, char *msg, size_t size)
 {
     static const unsigned outputs[] = {VR_q1, VR_q2, VR_qd1, VR_qd2, VR_d1, VR_d2};
     double *v = m->v, y[4];
-    char a[32], b[32];
-    unsigned i;
     fx_arm_measure(&m->sensor, m->x, y);
     v[VR_q1] = y[0];
     v[VR_q2] = y[1];
@@ -29,16 +27,8 @@ static int publish(FxModel *m, double t, char *msg, size_t size)
     v[VR_qd2] = y[3];
     v[VR_d1] = fx_disturbance(&m->arm.d1, t);
     v[VR_d2] = fx_disturbance(&m->arm.d2, t);
-    for (i = 0; i < sizeof outputs / sizeof outputs[0]; i++) {
-        if (!isfinite(v[outputs[i]])) {
-            fx_format_number(a, sizeof a, v[outputs[i]]);
-            fx_format_number(b, sizeof b, t);
-            fx_append(msg, size, "%s = %s at t = %s: the output overflowed",
-                      fx_variables[outputs[i]].name, a, b);
-            return -1;
-        }
-    }
-    return 0;
+    return fx_check_finite(fx_variables, v, outputs, sizeof outputs / sizeof outputs[0], t,
+                           "the output overflowed", msg, size);
 }
 
 static void disturbance(FxDisturbance *d, const double *v, unsigned kind, unsigned amplitude,
@@ -94,15 +84,9 @@ int fx_model_step(FxModel *m, double t, double h, char *msg, size_t size)
     double *v = m->v, tau[2];
     char a[32], b[32];
     unsigned i;
-    for (i = 0; i < sizeof inputs / sizeof inputs[0]; i++) {
-        if (!isfinite(v[inputs[i]])) {
-            fx_format_number(a, sizeof a, v[inputs[i]]);
-            fx_format_number(b, sizeof b, t);
-            fx_append(msg, size, "input %s = %s at t = %s: must be finite",
-                      fx_variables[inputs[i]].name, a, b);
-            return -1;
-        }
-    }
+    if (fx_check_finite(fx_variables, v, inputs, sizeof inputs / sizeof inputs[0], t, NULL,
+                        msg, size))
+        return -1;
     if (!(h / m->arm.max_step <= MAX_SUBSTEPS)) {
         fx_format_number(a, sizeof a, h);
         fx_format_number(b, sizeof b, m->arm.max_step);
