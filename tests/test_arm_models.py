@@ -345,3 +345,29 @@ def test_a_non_finite_input_fails_the_step_naming_it(fmus, kind):
                 unit.step(H, H)
         finally:
             unit.free()
+
+
+@pytest.mark.slow
+@pytest.mark.cmake
+@pytest.mark.parametrize("kind", ["native", "fmi3"])
+def test_the_arm_sources_build_with_fmpy_and_run(fmus, kind, tmp_path):
+    """sources/ alone (the Manipulator's shared physics flattened into it) builds with
+    fmpy's CMake build (FMI 2.0 SourceFiles, FMI 3.0 buildDescription.xml); the rebuilt arm
+    runs the first run to 1e-12 of the library (other flags: no -ffp-contract=off)."""
+    import shutil
+    from fmpy import extract
+    from fmpy.build import build_platform_binary
+    from fxsmc.fmi import platforms
+    from conftest import require_tool
+    require_tool("cmake")
+    d = tmp_path / "fmu"
+    shutil.copytree(extract(str(fmus[fmu_key(ARM, kind)])), d)
+    so = d / "binaries" / platforms.NATIVE.folder(models.FMI_VERSION[kind]) / "TwoLinkArm.so"
+    so.unlink()
+    (tmp_path / "build").mkdir()
+    build_platform_binary(d, build_dir=tmp_path / "build")
+    assert so.exists()
+    rebuilt = shutil.make_archive(str(tmp_path / "rebuilt"), "zip", d)
+    values = arm_values(**RUNS["jumps-noise-saturation"])
+    got = fmu_run(rebuilt, ARM, {p.name: values[p.name] for p in ARM.rows}, arm_inputs)
+    np.testing.assert_allclose(got, library_arm(values), rtol=1e-12, atol=1e-12)
