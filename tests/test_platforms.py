@@ -2,7 +2,8 @@
 Windows DLLs' imports, and Example 1 case 1 run by the C host (fmu_src/host/host.c) with no
 Python, cross-built for each platform and run natively, under wine or under qemu-aarch64;
 each trace compared with the Linux x86-64 one, and the host's `check` (error paths, FMU
-states) on each platform, FMI 2.0 and 3.0.
+states) on each platform, FMI 2.0 and 3.0; and the two-link arm's FMUs (FMI 3.0) in a loop
+run by tests/arm/drive.c on each platform, against the library.
 
 Tools missing: skipped with the reason; under CI=true a failure (conftest.require_tool)."""
 import functools
@@ -234,3 +235,79 @@ def test_host_check_on_each_platform(fmus, hosts, platform, request):
     assert run.returncode == 0, run.stdout + run.stderr
     n = int(re.search(r"check: (\d+) checks, 0 failed", run.stdout).group(1))
     assert n > (400 if platform.fmi2 else 15)
+
+
+# -- the two-link arm's FMUs on each platform ---------------------------------------------------
+def arm_drive_header():
+    """arm_drive.h for tests/arm/drive.c: the arm's and the torque's value references and
+    FMI 3.0 tokens, prefixed (ARM_VR_q1, TORQUE_INSTANTIATION_TOKEN)."""
+    from fxsmc.fmi.model_description import model_description_fmi3, variables
+    lines = []
+    for prefix, model in (("ARM", models.TWO_LINK_ARM), ("TORQUE", models.COMPUTED_TORQUE)):
+        lines.append(f'#define {prefix}_INSTANTIATION_TOKEN "{model_description_fmi3(model)[1]}"')
+        lines += [f"#define {prefix}_VR_{v.name} {v.vr}" for v in variables(model)]
+    return "\n".join(lines) + "\n"
+
+
+def arm_drive_reference():
+    """What tests/arm/drive.c prints, from the library (fxsmc.arm), as bit patterns."""
+    import math
+    from fxsmc import parameters
+    from fxsmc.arm.plant import initial_state, measure, sensor, two_link_arm
+    from fxsmc.arm.torque import computed_torque
+    v = parameters.resolve(dict(disturbance2="example1", d_scale2=-2.0, arm_noise_q=1e-3,
+                                arm_noise_qd=1e-2, arm_noise_seed=7.0, tau1_max=35.0,
+                                tau2_max=6.0, q1_0=-0.5, q2_0=0.8, m2_nominal=2.0))
+    arm, s, law, h = two_link_arm(v), sensor(v), computed_torque(v), 3e-3
+    x = initial_state(v)
+    y, rows = measure(s, x), []
+    for k in range(900):
+        t = k * h
+        v1, v2 = 40.0 * math.sin(3.0 * t), -30.0 * math.cos(2.0 * t)
+        tau = law.tau(v1, v2, *y)
+        applied = arm.applied(*tau)
+        x = arm.advance(x, t, h, *applied)
+        q2 = y[1]
+        y = measure(s, x)
+        rows.append(y + arm.d(t + h) + applied + tau + law.v_applied(v1, v2, q2, *tau, *applied))
+    return np.array(rows)
+
+
+@pytest.fixture(scope="session")
+def arm_drives(tmp_path_factory):
+    """{platform name: tests/arm/drive.c built for it}, built on first use."""
+    out, built = tmp_path_factory.mktemp("arm-drive"), {}
+    (out / "arm_drive.h").write_text(arm_drive_header())
+
+    def get(platform):
+        compiler(platform)
+        if platform.name not in built:
+            built[platform.name] = platforms.compile_executable(
+                platform, Path(__file__).parent / "arm" / "drive.c",
+                out / f"drive-{platform.name}", include_dirs=[native.fmi_headers(), out])
+        return built[platform.name]
+    return get
+
+
+@pytest.mark.parametrize("platform", [pytest.param(p, id=p.name, marks=platform_marks(p))
+                                      for p in platforms.PLATFORMS if p.folder(3)])
+def test_the_arm_fmus_run_on_every_platform(fmus, arm_drives, platform, request):
+    """TwoLinkArm and ComputedTorque (their FMI 3.0 binaries) in a loop with jumps, noise,
+    saturation and the torque's feedthrough, run by a plain C program on each platform:
+    the library's numbers bit for bit on Linux (x86-64, aarch64 under qemu), to REL_TOL
+    under wine (mingw-w64's own sin and cos)."""
+    libs = [library(fmus, platform, 3, m) for m in (models.TWO_LINK_ARM,
+                                                    models.COMPUTED_TORQUE)]
+    cmd = [*runner(platform, request), str(arm_drives(platform)), *map(str, libs)]
+    run = subprocess.run(cmd, env=platform.run_env(NO_PYTHON_ENV), capture_output=True,
+                         text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    got = np.array([[int(c, 16) for c in line.split(",")] for line in run.stdout.split()],
+                   dtype=np.uint64).view(np.float64)
+    expect = arm_drive_reference()
+    assert got.shape == expect.shape == (900, 12)
+    assert np.abs(got[:, 6]).max() == 35.0 and np.abs(got[:, 7]).max() == 6.0  # saturated
+    if platform.runner[:1] == ("wine64",):
+        np.testing.assert_allclose(got, expect, rtol=REL_TOL, atol=REL_TOL)
+    else:
+        assert np.array_equal(got.view(np.uint64), expect.view(np.uint64))
