@@ -46,6 +46,17 @@ for set in $sets; do
   done
 done
 
+# 4b. The two-link arm (docs/two-link-arm.md): every set, Gauss-Seidel and Jacobi orders.
+arm=$refs/two-link-arm
+for set in $(python -c "from fxsmc.fmi import systems; print(' '.join(systems.TWO_LINK_ARM.set_names()))"); do
+  fxsmc simulate --ssp "$work/out/TwoLinkArm.ssp" --parameter-set "$set" --engine fmpy --out "$work/arm/fmpy/$set"
+  fxsmc validate "$work/arm/fmpy/$set/trace.csv" --reference "$arm/$set.csv" --tolerances "$arm/tolerances-gauss-seidel.json"
+  for engine in fmpy-jacobi $([ "$oms" = yes ] && echo omsimulator); do
+    fxsmc simulate --ssp "$work/out/TwoLinkArm.ssp" --parameter-set "$set" --engine "${engine%-jacobi}" --order jacobi --out "$work/arm/$engine/$set"
+    fxsmc validate "$work/arm/$engine/$set/trace.csv" --reference "$arm/$set.csv" --tolerances "$arm/tolerances-jacobi.json"
+  done
+done
+
 # 5. The FMI cross-check submission, checked by fmpy's checker.
 fxsmc crosscheck --out "$work/crosscheck" > /dev/null
 python -m fmpy.cross_check.validate_vendor_repo "$work/crosscheck"
