@@ -358,3 +358,11 @@ def test_sweep_of_the_arm_writes_per_joint_rows_and_its_summary(arm_ssp, tmp_pat
     text = (out / "summary.md").read_text()
     assert "## joint 1: settling time into |e1| <= 0.001 rad" in text and "runs/s" in text
     assert (out / "settling.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_tune_refuses_the_arm_in_one_line(arm_ssp, tmp_path, capsys):
+    assert main(["tune", "--ssp", str(arm_ssp), "--budget", "4", "--out",
+                 str(tmp_path / "t")]) == 2
+    err = capsys.readouterr().err
+    assert "fxsmc tune tunes the single-link loop, not TwoLinkArm" in err
+    assert err.count("\n") == 1 and not (tmp_path / "t").exists()

@@ -425,6 +425,10 @@ def cmd_tune(args):
     if args.ssp:                         # the loop of the SSP's set, --set on top
         from fxsmc.fmi import ssp
         system = ssp.load(args.ssp)
+        if system.spec.per_component:
+            raise UsageError(f"--ssp: fxsmc tune tunes the single-link loop, not "
+                             f"{system.spec.name} (one controller's gains at a time: "
+                             "fxsmc sweep --ssp)")
         base = ssp.read_set(system, args.parameter_set)
         base.update(step=system.step, stop=system.stop)
         scenario = ssp.DEFAULT_SET       # every value comes from the set: only a base
