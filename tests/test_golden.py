@@ -18,14 +18,14 @@ SIGNALS = [c for c in COLUMNS if c != "time"]
 
 @pytest.mark.parametrize("name", list(scenarios.SCENARIOS))
 def test_inprocess_matches_golden(name):
-    ref = traces.read_csv(os.path.join(REF, f"{name}.csv"))
+    ref = traces.read_csv(os.path.join(REF, f"{name}.csv.gz"))
     tr = simulate.run(scenarios.values(name))
     dev = golden.max_deviation(tr, ref, SIGNALS)
     assert all(d < 1e-9 for d, _ in dev.values()), dev
 
 
 def test_golden_comparison_detects_a_perturbed_gain():
-    ref = traces.read_csv(os.path.join(REF, "example1-case1.csv"))
+    ref = traces.read_csv(os.path.join(REF, "example1-case1.csv.gz"))
     tr = simulate.run(scenarios.values("example1-case1", lambda1=3.0 * 1.01))
     dev = golden.max_deviation(tr, ref, ["e1"])
     assert dev["e1"][0] > 1e-4

@@ -51,7 +51,7 @@ def oms_runs(fmus, oms):
 def failures(trace, reference, tolerances, tmp_path):
     path = tmp_path / "trace.csv"
     traces.write_csv(path, trace, COLUMNS)
-    rows = validate.compare_each(path, os.path.join(REF, f"{reference}.csv"), tolerances)
+    rows = validate.compare_each(path, os.path.join(REF, f"{reference}.csv.gz"), tolerances)
     return [(r.name, r.worst, r.worst_time) for r in rows if not r.passed]
 
 
@@ -78,7 +78,7 @@ def test_li_set_runs_lis_law_in_every_engine(fmus, oms_runs, tmp_path):
                      JACOBI),
         "omsimulator": (oms_runs("example2-li")[0], JACOBI),
     }
-    proposed = traces.read_csv(os.path.join(REF, "example2-proposed.csv"))
+    proposed = traces.read_csv(os.path.join(REF, "example2-proposed.csv.gz"))
     for engine, (trace, tolerances) in runs.items():
         assert failures(trace, "example2-li", tolerances, tmp_path) == [], engine
         u = np.interp(proposed["time"], trace["time"], trace["u"])

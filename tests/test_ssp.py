@@ -135,7 +135,7 @@ def check(trace, name, tmp_path, tolerances):
     path = tmp_path / f"{name}.csv"
     traces.write_csv(path, trace, COLUMNS)
     failed = [(r.name, r.worst, r.worst_time) for r in
-              validate.compare_each(path, REF / f"{name}.csv", tolerances) if not r.passed]
+              validate.compare_each(path, REF / f"{name}.csv.gz", tolerances) if not r.passed]
     assert not failed, failed
 
 

@@ -16,11 +16,16 @@ def write(path, t, **cols):
     return path
 
 
+def late_sine(t, delay):
+    """A sine that starts at 0.05 s + delay: a signal still at rest where the tube's
+    window is cut by the reference's start."""
+    return np.sin(np.maximum(t - 0.05 - delay, 0.0))
+
+
 def test_tube_tolerates_a_time_shift_up_to_time_tol(tmp_path):
-    t_ref = np.arange(-100, 6384) * 1e-3          # the reference runs past both ends
-    t = t_ref[100:-100]
-    ref = write(tmp_path / "ref.csv", t_ref, y=np.sin(t_ref))
-    res = write(tmp_path / "res.csv", t, y=np.sin(t - 0.01))       # 10 ms late
+    t = np.arange(0, 6384) * 1e-3
+    ref = write(tmp_path / "ref.csv", t, y=late_sine(t, 0))
+    res = write(tmp_path / "res.csv", t, y=late_sine(t, 0.01))       # 10 ms late
     ok, = validate.compare(res, ref, abs_tol=0, rel_tol=0, time_tol=0.0101)
     bad, = validate.compare(res, ref, abs_tol=0, rel_tol=0, time_tol=0.009)
     assert ok.passed and not bad.passed
@@ -43,7 +48,7 @@ def test_validate_rejects_a_perturbed_gain_with_exit_1_and_a_plot(tmp_path, caps
     tr = simulate.run(scenarios.values("example1-case1", lambda1=3.06))
     res = tmp_path / "perturbed.csv"
     traces.write_csv(res, tr, COLUMNS)
-    code = main(["validate", str(res), "--reference", "tests/reference/example1-case1.csv",
+    code = main(["validate", str(res), "--reference", "tests/reference/example1-case1.csv.gz",
                  "--signals", "e1,u", "--abs-tol", "1e-4", "--rel-tol", "1e-3",
                  "--time-tol", "2e-3"])
     out = capsys.readouterr().out
@@ -57,7 +62,7 @@ def test_validate_accepts_the_unperturbed_run(tmp_path, capsys):
     res = tmp_path / "same.csv"
     traces.write_csv(res, simulate.run(scenarios.values("example1-case1")), COLUMNS)
     assert main(["validate", str(res), "--reference",
-                 "tests/reference/example1-case1.csv", "--abs-tol", "1e-9", "--rel-tol",
+                 "tests/reference/example1-case1.csv.gz", "--abs-tol", "1e-9", "--rel-tol",
                  "1e-9"]) == 0
     assert "signals: 9 within tolerance, 0 outside" in capsys.readouterr().out
 
@@ -80,9 +85,9 @@ def test_bad_input_is_exit_2(tmp_path, capsys, content, message):
 def test_per_signal_tolerances_file(tmp_path, capsys):
     """--tolerances: each signal its own abs/rel/time tolerance; the signals it names."""
     t = np.linspace(0, 1, 101)
-    ref = write(tmp_path / "ref.csv", t, a=np.ones_like(t), b=np.sin(t))
-    r = t[5:]                                   # the reference starts earlier
-    res = write(tmp_path / "res.csv", r, a=np.ones_like(r) + 1e-3, b=np.sin(r - 0.02))
+    ref = write(tmp_path / "ref.csv", t, a=np.ones_like(t), b=late_sine(t, 0))
+    r = np.linspace(-0.05, 1, 106)              # the result starts earlier
+    res = write(tmp_path / "res.csv", r, a=np.ones_like(r) + 1e-3, b=late_sine(r, 0.02))
     tol = tmp_path / "tol.json"
     tol.write_text('{"signals": {"a": {"abs": 2e-3}, "b": {"time": 0.021}}}')
     assert main(["validate", str(res), "--reference", str(ref), "--tolerances",
@@ -122,3 +127,80 @@ def test_tolerances_replace_the_single_ones(tmp_path, capsys):
     assert main(["validate", str(ref), "--reference", str(ref), "--signals", "b",
                  "--tolerances", "tests/reference/tolerances-jacobi.json"]) == 2
     assert "no tolerance for b" in capsys.readouterr().err
+
+
+# -- strictness: a result must cover the reference and is checked at every sample --------
+GOLDEN = "tests/reference/example1-case1.csv.gz"
+GAUSS_SEIDEL = "tests/reference/tolerances-gauss-seidel.json"
+
+
+def validate_against_golden(path, capsys):
+    code = main(["validate", str(path), "--reference", GOLDEN, "--tolerances", GAUSS_SEIDEL])
+    return code, capsys.readouterr().out
+
+
+def correct_trace(tmp_path, capsys, *options):
+    """`fxsmc simulate` of example1-case1 (the in-process engine: the golden trace's)."""
+    out = tmp_path / "run"
+    assert main(["simulate", "--scenario", "example1-case1", *options, "--out", str(out)]) == 0
+    capsys.readouterr()
+    return out / "trace.csv"
+
+
+def test_the_correct_result_passes_bit_for_bit(tmp_path, capsys):
+    code, out = validate_against_golden(correct_trace(tmp_path, capsys), capsys)
+    assert code == 0 and "signals: 9 within tolerance, 0 outside" in out
+    assert "u          pass  max |result - reference| 0 at" in out
+
+
+@pytest.mark.parametrize("rows,message", [
+    (None, "ends at t = 0.5 s"),                       # fxsmc simulate --stop 0.5
+    (slice(0, 2), "ends at t = 0.001 s"),              # only t = 0 and 0.001
+    (slice(9901, None), "starts at t = 9.901 s"),      # only t >= 9.901
+])
+def test_a_truncated_result_fails_in_one_line(tmp_path, capsys, rows, message):
+    if rows is None:
+        path = correct_trace(tmp_path, capsys, "--stop", "0.5")
+    else:
+        full = traces.read_csv(correct_trace(tmp_path, capsys))
+        path = write(tmp_path / "cut.csv", full["time"][rows],
+                     **{c: full[c][rows] for c in COLUMNS[1:]})
+    code, out = validate_against_golden(path, capsys)
+    assert code == 1
+    assert out.count("\n") == 1 and out.startswith("FAIL: ") and message in out
+    assert "the result must cover the reference's whole time range" in out
+
+
+def test_the_time_tolerance_allows_that_much_at_the_ends(tmp_path):
+    t = np.arange(0, 1001) * 1e-3
+    ref = write(tmp_path / "ref.csv", t, y=np.zeros_like(t))
+    res = write(tmp_path / "res.csv", t[2:], y=np.zeros_like(t[2:]))    # starts 2 ms late
+    assert validate.compare(res, ref, time_tol=2e-3)[0].passed
+    with pytest.raises(validate.Incomplete, match="starts at t = 0.002 s"):
+        validate.compare(res, ref, time_tol=1.9e-3)
+
+
+def test_a_result_wrong_only_between_the_references_samples_fails(tmp_path, capsys):
+    """+1000 N m on u on 9 of every 10 rows: the rows a 10 ms reference would not have."""
+    full = traces.read_csv(correct_trace(tmp_path, capsys))
+    u = full["u"].copy()
+    between = np.arange(len(u)) % 10 != 0
+    u[between] += 1000.0
+    path = write(tmp_path / "between.csv", full["time"], **{**{c: full[c] for c in COLUMNS[1:]},
+                                                            "u": u})
+    code, out = validate_against_golden(path, capsys)
+    assert code == 1
+    assert "u          FAIL  max |result - reference| 1e+03 at t = " in out
+    assert "signals: 8 within tolerance, 1 outside" in out
+
+
+def test_every_result_sample_is_checked_against_a_coarser_reference(tmp_path):
+    """A reference every 10 ms, a result every 1 ms wrong between them: checked at the
+    result's samples (against the reference interpolated), it fails."""
+    t_ref, t = np.arange(0, 101) * 1e-2, np.arange(0, 1001) * 1e-3
+    ref = write(tmp_path / "ref.csv", t_ref, y=t_ref)
+    y = t.copy()
+    y[5] += 1.0                                    # t = 0.005, between two reference rows
+    r, = validate.compare(write(tmp_path / "res.csv", t, y=y), ref, abs_tol=1e-9, rel_tol=0)
+    assert not r.passed and r.worst_time == pytest.approx(0.005)
+    assert r.worst == pytest.approx(1.0, abs=1e-8)

@@ -23,7 +23,7 @@ from fxsmc.fmi import archive, build, engine_library, platforms
 ROOT = Path(__file__).resolve().parents[1]
 REF = ROOT / "tests" / "reference"
 WHEEL = "fxsmc-0.1.0-py3-none-any.whl"
-GOLDEN = REF / "example1-case1.csv"
+GOLDEN = REF / "example1-case1.csv.gz"
 # engine -> its default order, whose tolerance file it is checked with (the Jacobi
 # engines' trace lags by one step)
 ENGINES = {e.name: e.default_order for e in engines.ENGINES.values()}
@@ -240,7 +240,7 @@ def test_every_engine_of_the_installed_wheel_matches_the_golden_trace(venv, engi
     assert "0 outside" in check.stdout
     # negative control: the same check fails against another scenario's golden trace
     wrong = _fxsmc(venv, "validate", out / "trace.csv", "--reference",
-                   REF / "example1-case2.csv", "--tolerances", tolerances)
+                   REF / "example1-case2.csv.gz", "--tolerances", tolerances)
     assert wrong.returncode == 1 and " 0 outside" not in wrong.stdout
 
 

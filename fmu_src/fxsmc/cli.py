@@ -197,6 +197,9 @@ def cmd_validate(args):
                                     t.time)
     except validate.InputError as exc:
         raise UsageError(str(exc)) from None
+    except validate.Incomplete as exc:        # a failed check, not a bad argument
+        print(f"FAIL: {exc}")
+        return 1
     can_plot = all(r.passed for r in rows) or _can_plot("a failing signal's tube plot")
     if tolerances:
         print(f"{args.result} against {args.reference}: tolerances of {args.tolerances}")
@@ -610,8 +613,9 @@ def build_parser():
                        "(in-process engine) with its options file")
     s.add_argument("--out", required=True, metavar="DIR",
                    help="output folder (this project's are in tests/reference)")
-    s.add_argument("--every", type=int, default=10, metavar="N",
-                   help="keep every N-th control step (default 10)")
+    s.add_argument("--every", type=int, default=1, metavar="N",
+                   help="keep every N-th control step (default 1: every step, what "
+                   "'validate' needs to check every sample of a result)")
     s.set_defaults(func=cmd_golden)
     return p
 

@@ -1,18 +1,41 @@
-"""Golden traces: one reference trace per scenario, decimated, with its options file.
+"""Golden traces: one reference trace per scenario, at every control step (1 ms), gzipped,
+with its options file; and the tolerance file of each master kind.
 
-Written by `fxsmc golden --out tests/reference`; the tests compare every engine against them.
-The options file follows the FMI cross-check style (StartTime, StopTime, StepSize, RelTol).
+Written by `fxsmc golden --out tests/reference`; the tests and `fxsmc validate-fmu` compare
+every engine against them. Every step, not a decimation: a result is checked at each of its
+own samples against the reference's sample at the same time, so that nothing a result does
+between two golden samples (a chattering u, a wrong value on 9 rows of 10) goes unseen. The
+options file follows the FMI cross-check style (StartTime, StopTime, StepSize, RelTol). In
+an installed wheel they are under fxsmc/data/tests/reference/ (setup.py), found by
+`trace_path` and `tolerances_path` as in a checkout.
 """
 import os
 
 import numpy as np
 
-from fxsmc import scenarios
+from fxsmc import resources, scenarios
 from fxsmc.engines import inprocess as simulate
 from fxsmc.engines.trace import COLUMNS
 from fxsmc.results import traces
 
-EVERY = 10      # keep every 10th control step (10 ms): ~1000 rows a scenario
+FOLDER = "tests/reference"      # relative to the source root (fxsmc.resources)
+EVERY = 1                       # keep every control step
+# a master kind -> its tolerances file (docs/ci-validation.md says how each was measured)
+MASTER_KINDS = ("gauss-seidel", "jacobi")
+
+
+def file_name(scenario):
+    return f"{scenario}.csv.gz"
+
+
+def trace_path(scenario):
+    """The golden trace of one scenario (a checkout's tests/reference, or the wheel's)."""
+    return resources.source(f"{FOLDER}/{file_name(scenario)}")
+
+
+def tolerances_path(kind):
+    """The tolerances file of a master kind (MASTER_KINDS)."""
+    return resources.source(f"{FOLDER}/tolerances-{kind}.json")
 
 
 def decimate(trace, every=EVERY):
@@ -25,7 +48,7 @@ def write(out, every=EVERY, log=print):
         v = scenarios.values(name)
         log(f"golden: {name}")
         tr = decimate(simulate.run(v), every)
-        traces.write_csv(os.path.join(out, f"{name}.csv"), tr, COLUMNS)
+        traces.write_csv(os.path.join(out, file_name(name)), tr, COLUMNS)
         with open(os.path.join(out, f"{name}_ref.opt"), "w") as fh:
             fh.write(f"StartTime, 0.0\nStopTime, {v['stop']!r}\nStepSize, {v['step']!r}\n"
                      "RelTol, 1e-9\n")

@@ -4,10 +4,15 @@ The method of the Modelica Association's csv-compare regression tool and of fmpy
 validate_result: around the reference goes a band that tolerates, at each time, a small
 shift in time (the reference's extremes over [t - time_tol, t + time_tol]) and a distance in
 value (abs_tol + rel_tol*|reference|). The result passes where it stays inside the band.
-We check at the reference's own sample times, with the result interpolated linearly there
-(exact when the result has those samples), so that a decimated golden trace can be held to
-a tight tolerance. fmpy's own function sizes its band from the signal's range instead and
-needs scipy, so it does not fit these explicit tolerances.
+
+Strict, so that no wrong result passes: the result must cover the reference's whole time
+range (within the time tolerance at both ends; Incomplete otherwise), and the band is
+checked at every sample of the result and at every sample of the reference (the union of
+both), each trace linearly interpolated at the other's times. Against the golden traces,
+which hold every control step (fxsmc.results.golden), the two sets of times coincide: every
+result sample meets the reference's own sample at the same time. fmpy's own function sizes
+its band from the signal's range instead and needs scipy, so it does not fit these explicit
+tolerances.
 """
 import json
 import math
@@ -20,6 +25,10 @@ from fxsmc.results import plots, traces
 
 class InputError(ValueError):
     """A file that cannot be compared: empty, NaN, time not increasing, headers differ."""
+
+
+class Incomplete(ValueError):
+    """A result that does not cover the reference's time range: a failed check (exit 1)."""
 
 
 @dataclass
@@ -48,16 +57,19 @@ def load(path):
             raise InputError(f"{path}: column {n!r} is not finite at row {i + 2}")
     if np.any(np.diff(t) <= 0):
         i = int(np.flatnonzero(np.diff(t) <= 0)[0])
-        raise InputError(f"{path}: time is not increasing at row {i + 3} (t = {t[i + 1]!r})")
+        raise InputError(f"{path}: time is not increasing at row {i + 3} (t = {t[i + 1]:.17g})")
     return names[0], data
 
 
-def tube(t_ref, y_ref, time_tol):
-    """Lower and upper envelope of the (piecewise linear) reference over t ± time_tol."""
+def tube(t_ref, y_ref, time_tol, at=None):
+    """Lower and upper envelope of the (piecewise linear) reference over t ± time_tol, at
+    the times `at` (default: the reference's)."""
+    at = t_ref if at is None else at
+    here = np.interp(at, t_ref, y_ref)
     if time_tol <= 0:
-        return y_ref.copy(), y_ref.copy()
-    lo_t, hi_t = t_ref - time_tol, t_ref + time_tol
-    ends = np.stack([np.interp(lo_t, t_ref, y_ref), np.interp(hi_t, t_ref, y_ref), y_ref])
+        return here, here.copy()
+    lo_t, hi_t = at - time_tol, at + time_tol
+    ends = np.stack([np.interp(lo_t, t_ref, y_ref), np.interp(hi_t, t_ref, y_ref), here])
     lower, upper = ends.min(axis=0), ends.max(axis=0)
     first = np.searchsorted(t_ref, lo_t, side="left")
     last = np.searchsorted(t_ref, hi_t, side="right")
@@ -84,15 +96,15 @@ def compare(result_path, reference_path, signals=None, abs_tol=1e-6, rel_tol=1e-
             if s not in data:
                 raise InputError(f"{path}: no column {s!r}")
     t_res, t_ref = res[rt], ref[ft]
-    inside = (t_ref >= t_res[0]) & (t_ref <= t_res[-1])
-    if not inside.any():
-        raise InputError("the result and the reference share no time range")
+    check_coverage(t_res, t_ref, time_tol, result_path, reference_path)
+    # every sample of both where both are (check_coverage: all but time_tol at either end)
+    t = np.union1d(t_ref, t_res)
+    t = t[(t >= max(t_ref[0], t_res[0])) & (t <= min(t_ref[-1], t_res[-1]))]
     out = []
     for s in signals:
-        y_ref = ref[s]
-        lower, upper = tube(t_ref, y_ref, time_tol)
+        lower, upper = tube(t_ref, ref[s], time_tol, at=t)
+        y_ref = np.interp(t, t_ref, ref[s])
         tol = abs_tol + rel_tol * np.abs(y_ref)
-        t, y_ref, lower, upper, tol = (x[inside] for x in (t_ref, y_ref, lower, upper, tol))
         y = np.interp(t, t_res, res[s])
         lower, upper = lower - tol, upper + tol
         outside = np.maximum(lower - y, y - upper).clip(min=0.0)
@@ -101,6 +113,18 @@ def compare(result_path, reference_path, signals=None, abs_tol=1e-6, rel_tol=1e-
                                 float(abs(y[j] - y_ref[j])), float(t[j]),
                                 (t, lower, upper, y_ref, y)))
     return out
+
+
+def check_coverage(t_res, t_ref, time_tol, result_path, reference_path):
+    """Incomplete unless the result starts and ends where the reference does, within
+    time_tol (and a rounding margin: times written as decimals)."""
+    for end, got, want, late in (("starts", t_res[0], t_ref[0], t_res[0] > t_ref[0]),
+                                 ("ends", t_res[-1], t_ref[-1], t_res[-1] < t_ref[-1])):
+        margin = time_tol + 1e-9 * max(1.0, abs(want))
+        if late and abs(got - want) > margin:
+            raise Incomplete(f"{result_path} {end} at t = {got:g} s, {reference_path} at "
+                             f"t = {want:g} s: the result must cover the reference's whole "
+                             f"time range (time tolerance {time_tol:g} s)")
 
 
 @dataclass(frozen=True)
