@@ -98,7 +98,11 @@ def cmd_simulate(args):
         title += (f", {order}, {args.controller_fmu or 'native'} controller FMU, "
                   f"{args.plant_fmu or 'native'} plant FMUs")
     title += ")"
-    m, written = results.write(args.out, trace, values, title, log=_stderr)
+    fmus = None
+    if engine.runs_fmus:                  # metrics.json names each FMU file that ran
+        from fxsmc.results import validate_fmu
+        fmus = validate_fmu.identities(args.ssp, args.controller_fmu, args.plant_fmu)
+    m, written = results.write(args.out, trace, values, title, log=_stderr, fmus=fmus)
     print(f"{label}: IAE {m['IAE']:.4f}  ISE {m['ISE']:.4f}  peak |u| "
           f"{m['peak_u']:.2f}  -> {args.out}/{', '.join(written)}")
 
@@ -221,6 +225,44 @@ def cmd_validate(args):
     # Not "N passed, N failed": a CI reading closing lines must not take it for a test run.
     print(f"signals: {len(rows) - len(failed)} within tolerance, {len(failed)} outside")
     return 1 if failed else 0
+
+
+def cmd_validate_fmu(args):
+    from fxsmc.fmi.interface import InterfaceError
+    from fxsmc.results import validate_fmu as v
+    try:
+        runs = v.parse_runs(args.engines, args.fmu)
+    except EngineError as exc:
+        if not os.path.isfile(args.fmu) or "not an FMU" in str(exc):
+            print(f"validate-fmu: FAIL: {str(exc).removeprefix('--controller-fmu ')}")
+            v.write_summary(args.out, args.fmu, None, [], str(exc))
+            return 1
+        raise UsageError(str(exc)) from None
+    names = v.scenario_names(args.scenarios)
+    try:
+        identity = v.check(args.fmu)
+    except InterfaceError as exc:          # the one line naming what is missing or wrong
+        print(f"validate-fmu: FAIL: {exc}")
+        v.write_summary(args.out, args.fmu, None, [], str(exc))
+        return 1
+    print(f"validate-fmu: {identity.line()}: interface and defaults are the loop's; "
+          f"{len(names)} scenarios x {', '.join(r.label for r in runs)}")
+    outcomes = v.run_all(args.fmu, runs, names, args.out, log=print)
+    v.write_summary(args.out, args.fmu, identity, outcomes)
+    if args.junit:
+        # JUnit report: one <testcase> per run, through the one writer of the runners'
+        # issue, fxsmc.results.junit.write (h-fmpyssp). NOT ON MAIN YET: until it is, --junit
+        # says so in one line (exit 2) instead of writing a second JUnit writer here.
+        try:
+            from fxsmc.results import junit
+        except ImportError:
+            raise UsageError("--junit: this fxsmc has no JUnit writer yet "
+                             "(fxsmc.results.junit)") from None
+        junit.write(args.junit, [
+            {"classname": f"validate-fmu.{o.run.folder}", "name": o.scenario,
+             "time": o.seconds, "failure": o.failure or None} for o in outcomes])
+    print(v.summary_line(identity, outcomes, runs, names))
+    return 0 if all(o.passed for o in outcomes) else 1
 
 
 def _can_plot(what):
@@ -454,10 +496,11 @@ def build_parser():
                    "libcosim's and OMSimulator's only order)")
     s.add_argument("--no-u-applied", action="store_true",
                    help="leave the controller's u_applied input unconnected (FMU engines)")
-    s.add_argument("--controller-fmu", choices=KINDS,
-                   help="which controller FMU of the SSP the FMU engines run: the native one "
-                   "(FMI 2.0, the SSD's default), the pythonfmu one, or the native FMI 3.0 "
-                   f"one ({_fmi3_engines()})")
+    s.add_argument("--controller-fmu", metavar="|".join(KINDS) + "|PATH",
+                   help="which controller FMU the FMU engines run: the SSP's native one "
+                   "(FMI 2.0, the SSD's default), its pythonfmu one, its native FMI 3.0 "
+                   f"one ({_fmi3_engines()}), or the .fmu file at PATH (your own; "
+                   "'fxsmc validate-fmu PATH' checks its interface first)")
     s.add_argument("--plant-fmu", choices=KINDS,
                    help="which plant and reference FMUs of the SSP the FMU engines run: the "
                    "native FMI 2.0 ones (the SSD's default: no Python in the loop), the "
@@ -514,6 +557,22 @@ def build_parser():
     s.add_argument("--plots", metavar="DIR", help="where the PNG of each failing signal "
                    "goes (default: RESULT's folder)")
     s.set_defaults(func=cmd_validate)
+
+    s = sub.add_parser("validate-fmu", help="validate your controller FMU end to end: its "
+                       "interface, then every scenario on each engine against the golden "
+                       "traces with the tolerances of its master kind; exit 0 only if all "
+                       "pass")
+    s.add_argument("fmu", metavar="FMU", help="the controller FMU file (FMI 2.0 or 3.0 "
+                   "co-simulation, the interface of FixedTimeSMC: see the README)")
+    s.add_argument("--engines", default="fmpy,fmpy:jacobi", metavar="E[:ORDER],...",
+                   help="the engines and orders to run it on (default fmpy,fmpy:jacobi; "
+                   "also libcosim, omsimulator: Jacobi, FMI 2.0 only)")
+    s.add_argument("--scenarios", metavar="A,B", help="the scenarios (default: all, each "
+                   "with its golden trace)")
+    s.add_argument("--out", required=True, metavar="DIR", help="where each run's "
+                   "trace.csv, metrics.json, plot.png and summary.json go")
+    s.add_argument("--junit", metavar="FILE", help="also write a JUnit XML report")
+    s.set_defaults(func=cmd_validate_fmu)
 
     s = sub.add_parser("crosscheck", help="write the controller FMU's FMI cross-check "
                        "submission (fmus/2.0/cs/linux64/fxsmc/<version>/FixedTimeSMC/)")

@@ -68,13 +68,22 @@ class Engine:
         return f"{self.name} steps in {own} order only (--order {'|'.join(self.orders)})"
 
     def _check_fmu(self, option, kind):
-        if kind not in KINDS:
+        path = option == FMU_OPTIONS["controller_fmu"] and is_fmu_path(kind)
+        if kind not in KINDS and not path:
+            also = " or the path of an .fmu" if option == FMU_OPTIONS["controller_fmu"] else ""
             raise EngineError(f"{option} {kind!r}: unknown FMU kind (one of: "
-                              f"{', '.join(KINDS)})")
+                              f"{', '.join(KINDS)}{also})")
         if not self.runs_fmus:
             raise EngineError(f"{option} needs an FMU engine "
                               f"(--engine {_either(_names(lambda e: e.runs_fmus))})")
-        version = FMI_VERSION[kind]
+        if path:
+            from fxsmc.fmi import interface
+            try:
+                version = interface.fmi_version(kind)
+            except interface.InterfaceError as exc:
+                raise EngineError(f"{option} {exc}") from None
+        else:
+            version = FMI_VERSION[kind]
         if version not in self.fmi_versions:
             own = " and ".join(f"{v}.0" for v in self.fmi_versions)
             kinds = "|".join(k for k in KINDS if FMI_VERSION[k] in self.fmi_versions)
@@ -104,6 +113,12 @@ class Engine:
         return self.runner(values, order=order, ssp=ssp, controller_fmu=controller_fmu,
                            plant_fmu=plant_fmu, progress=progress,
                            wire_u_applied=wire_u_applied, log=log, library=library)
+
+
+def is_fmu_path(kind):
+    """Whether --controller-fmu names a file (a path, or a name ending in .fmu), not one
+    of the package's FMU kinds."""
+    return kind not in KINDS and (kind.endswith(".fmu") or "/" in kind or "\\" in kind)
 
 
 def _names(where):

@@ -220,9 +220,11 @@ def pack(path, fmus, source_dir):
 def chosen_fmus(controller_fmu=None, plant_fmu=None):
     """{component: FMU file in resources/} of the components whose FMU is not the SSD's:
     the controller's of kind `controller_fmu`, the plant's and the reference's of kind
-    `plant_fmu` (fxsmc.models.KINDS)."""
+    `plant_fmu` (fxsmc.models.KINDS). A `controller_fmu` that is not a kind is the path of
+    the user's own FMU: an absolute Path (resources / it is itself)."""
     kinds = {"controller": controller_fmu, "plant": plant_fmu, "reference": plant_fmu}
-    return {c: COMPONENTS[c].fmu_file(k) for c, k in kinds.items() if k}
+    return {c: (COMPONENTS[c].fmu_file(k) if k in models.KINDS else Path(k).resolve())
+            for c, k in kinds.items() if k}
 
 
 def use_fmus(system, controller_fmu=None, plant_fmu=None):
@@ -232,7 +234,8 @@ def use_fmus(system, controller_fmu=None, plant_fmu=None):
     for name, file in chosen_fmus(controller_fmu, plant_fmu).items():
         fmu = system.root / "resources" / file
         if not fmu.is_file():
-            raise SspError(f"{system.source}: no resources/{fmu.name} (built by 'fxsmc build')")
+            raise SspError(f"{fmu}: no such file" if Path(file).is_absolute() else
+                           f"{system.source}: no resources/{fmu.name} (built by 'fxsmc build')")
         comp = system.components[name]
         md = read_model_description(str(fmu))
         system.components[name] = Component(
@@ -274,7 +277,17 @@ def write_run_folder(system, directory, values, wire_u_applied=True, controller_
     directory = Path(directory)
     for prefix, uri in NS.items():
         ET.register_namespace(prefix, uri)      # libcosim reads the prefixes literally
-    (directory / "resources").symlink_to(system.root / "resources", target_is_directory=True)
+    resources = directory / "resources"
+    given = {c: f for c, f in chosen.items() if Path(f).is_absolute()}
+    if given:                           # the SSP's files, and the user's FMU beside them
+        resources.mkdir()
+        for f in (system.root / "resources").iterdir():
+            (resources / f.name).symlink_to(f)
+        for c, f in given.items():
+            chosen[c] = f"{c}-given-{Path(f).name}"
+            (resources / chosen[c]).symlink_to(f)
+    else:
+        resources.symlink_to(system.root / "resources", target_is_directory=True)
     for name, text in ssv_documents(RUN_SET, values).items():
         (directory / name).write_text(text)
     tree = ET.parse(system.root / SSD_NAME)

@@ -9,9 +9,10 @@ from fxsmc.results import metrics, plots, traces
 FILES = ("trace.csv", "metrics.json", "plot.png")
 
 
-def write(out_dir, trace, values, title="", log=None):
+def write(out_dir, trace, values, title="", log=None, fmus=None):
     """Compute the metrics and write DIR/trace.csv, metrics.json, plot.png; returns (metrics,
-    the names written). Without matplotlib (the 'plots' extra) plot.png is left out, with one
+    the names written). `fmus`: the FMU files that ran ({component: Identity.as_dict()}),
+    kept in metrics.json under "fmus". Without matplotlib (the 'plots' extra) plot.png is left out, with one
     line to `log`, and an older plot.png in DIR is removed: it would show another run.
 
     Each file is written under a temporary name and renamed, so an interrupted run never
@@ -29,7 +30,7 @@ def write(out_dir, trace, values, title="", log=None):
     try:
         traces.write_csv(tmp["trace.csv"], trace, COLUMNS)
         with open(tmp["metrics.json"], "w") as fh:
-            json.dump(m, fh, indent=2)
+            json.dump({**m, "fmus": fmus} if fmus else m, fh, indent=2)
             fh.write("\n")
         if "plot.png" in tmp:
             plots.trace_figure(tmp["plot.png"], trace, title)

@@ -1,0 +1,189 @@
+"""`fxsmc validate-fmu FMU`: one controller FMU validated end to end, as a user's CI runs it
+(docs/ci-validation.md).
+
+First what can be said without running it: its interface against what the loop needs
+(fxsmc.fmi.interface.check: names, causality, variability, types, units, FMI version, a
+binary for this platform) and its own defaults of the law's and observer's real parameters,
+read from the running binary (a tool that sets no parameter runs those, so a rebuilt FMU
+with another default gain is another controller even where every run sets the gain). Then
+every scenario on every engine asked for, the FMU in the SSP's loop in place of ours
+(`--controller-fmu PATH`), each run's trace against the scenario's golden trace with the
+tolerances of its master kind (Gauss-Seidel or Jacobi: tests/reference/tolerances-*.json).
+Every run writes DIR/<engine>-<order>/<scenario>/ (trace.csv, metrics.json naming the FMU
+files that ran, plot.png); DIR/summary.json holds the verdicts and the FMU's identity.
+"""
+import json
+import os
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from fxsmc import engines, scenarios
+from fxsmc.engines.engine import EngineError
+from fxsmc.engines.trace import SimulationError
+from fxsmc.fmi import interface, ssp
+from fxsmc.models import CONTROLLER
+from fxsmc.results import golden, output, validate
+
+DEFAULT_RUNS = "fmpy,fmpy:jacobi"
+
+
+@dataclass(frozen=True)
+class Run:
+    engine: str
+    order: str
+
+    @property
+    def label(self):
+        return f"{self.engine} {self.order}"
+
+    @property
+    def folder(self):
+        return f"{self.engine}-{self.order}"
+
+    @property
+    def master_kind(self):
+        """Which tolerances file holds this run: Gauss-Seidel only for that order."""
+        return "gauss-seidel" if self.order == "gauss-seidel" else "jacobi"
+
+
+@dataclass
+class Outcome:
+    scenario: str
+    run: Run
+    failure: str            # "" when it passed
+    seconds: float
+
+    @property
+    def passed(self):
+        return not self.failure
+
+
+def parse_runs(text, fmu):
+    """[Run] of --engines ENGINE[:ORDER],...; EngineError if one cannot run this FMU."""
+    runs = []
+    for item in filter(None, (x.strip() for x in text.split(","))):
+        name, _, order = item.partition(":")
+        engine = engines.get(name)
+        if not engine.runs_fmus:
+            raise EngineError(f"--engines {name}: runs no FMU (one of: "
+                              f"{', '.join(engines.names(lambda e: e.runs_fmus))})")
+        runs.append(Run(name, engine.check(order or None, controller_fmu=str(fmu))))
+        engine.require()
+    if not runs:
+        raise EngineError("--engines: give at least one engine")
+    return list(dict.fromkeys(runs))
+
+
+def identities(ssp_path=None, controller_fmu=None, plant_fmu=None):
+    """{component: Identity.as_dict()} of the FMU files a run of the SSP (default the
+    packaged one) with these FMU choices loads; files of the SSP named archive:member."""
+    system = ssp.use_fmus(ssp.load(ssp_path or engines.built_ssp()), controller_fmu,
+                          plant_fmu)
+    out = {}
+    for name, comp in system.components.items():
+        label = comp.fmu
+        if comp.fmu.is_relative_to(system.root):
+            member = comp.fmu.relative_to(system.root).as_posix()
+            label = (system.source / member if system.source.is_dir()
+                     else f"{system.source}:{member}")
+        out[name] = interface.identify(comp.fmu, label).as_dict()
+    return out
+
+
+def wrong_defaults(fmu, model=CONTROLLER):
+    """The real parameters whose default in the FMU's running binary is not the table's,
+    as 'name = its default (the loop's: table default)'."""
+    from fxsmc.engines.fmpy_master import Unit
+    rows = [p for p in model.rows if p.kind == "real"]
+    unit = Unit(fmu, "defaults")
+    try:
+        unit.call("setupExperiment", None, 0.0)
+        unit.call("enterInitializationMode")
+        got = unit.call("getReal", unit.vrs([p.name for p in rows]))
+    finally:
+        unit.free()
+    return [f"{p.name} = {g:.17g} (the loop's: {p.default!r})"
+            for p, g in zip(rows, got) if g != p.default]
+
+
+def check(fmu):
+    """The FMU's Identity if its interface and defaults are the loop's; InterfaceError
+    (one line) otherwise."""
+    identity = interface.check(fmu)
+    try:
+        wrong = wrong_defaults(fmu)
+    except SimulationError as exc:
+        raise interface.InterfaceError(f"{fmu}: cannot be initialized: {exc}") from None
+    if wrong:
+        raise interface.InterfaceError(
+            f"{fmu}: its defaults are not the loop's: {'; '.join(wrong)} (a tool that sets "
+            "no parameter runs another controller)")
+    return identity
+
+
+def run_all(fmu, runs, names, out, log=print):
+    """Run and check every scenario of `names` on every Run; [Outcome]. `log` gets one line
+    per run."""
+    path = str(Path(fmu).resolve())
+    fmus = identities(None, path)
+    tolerances = {k: validate.load_tolerances(golden.tolerances_path(k))
+                  for k in {r.master_kind for r in runs}}
+    outcomes = []
+    for name in names:
+        values = scenarios.values(name)
+        for run in runs:
+            folder = Path(out) / run.folder / name
+            t0 = time.perf_counter()
+            try:
+                trace = engines.run(values, run.engine, order=run.order, controller_fmu=path)
+                output.write(folder, trace, values, f"{name} ({run.label}, {Path(fmu).name})",
+                             fmus=fmus)
+                rows = validate.compare_each(folder / "trace.csv", golden.trace_path(name),
+                                             tolerances[run.master_kind])
+                failure = "; ".join(f"{r.name} {r.worst:.3g} outside the tube at t = "
+                                    f"{r.worst_time:g} s" for r in rows if not r.passed)
+            except (SimulationError, ArithmeticError, validate.Incomplete) as exc:
+                failure = str(exc).splitlines()[0]
+            o = Outcome(name, run, failure, time.perf_counter() - t0)
+            outcomes.append(o)
+            log(f"  {name:18s} {run.label:22s} {'pass' if o.passed else 'FAIL  ' + failure}")
+    return outcomes
+
+
+def summary_line(identity, outcomes, runs, names):
+    failed = [o for o in outcomes if not o.passed]
+    what = (f"{len(outcomes) - len(failed)} of {len(outcomes)} runs within tolerance "
+            f"({len(names)} scenarios x {', '.join(r.label for r in runs)})")
+    return (f"validate-fmu: {'FAIL: ' if failed else ''}{what}: {identity.line()}")
+
+
+def write_summary(out, fmu, identity, outcomes, failure=""):
+    """DIR/summary.json: the FMU validated (path, SHA-256, GUID or instantiationToken),
+    each run's verdict, and the overall one."""
+    os.makedirs(out, exist_ok=True)
+    doc = {"fmu": identity.as_dict() if identity else {
+               "path": str(fmu), "sha256": interface.sha256(fmu) if os.path.isfile(fmu)
+               else None},
+           "passed": not failure and all(o.passed for o in outcomes),
+           "failure": failure,
+           "runs": [{"scenario": o.scenario, "engine": o.run.engine, "order": o.run.order,
+                     "tolerances": f"tolerances-{o.run.master_kind}.json",
+                     "passed": o.passed, "failure": o.failure,
+                     "seconds": round(o.seconds, 3),
+                     "folder": f"{o.run.folder}/{o.scenario}"} for o in outcomes]}
+    with open(os.path.join(out, "summary.json"), "w") as fh:
+        json.dump(doc, fh, indent=2)
+        fh.write("\n")
+    return doc
+
+
+def scenario_names(text):
+    """--scenarios A,B (default: every scenario; each has a golden trace)."""
+    if not text:
+        return list(scenarios.SCENARIOS)
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    for n in names:
+        scenarios.overrides(n)                  # ParameterError naming the scenarios
+    return names
+
