@@ -246,7 +246,7 @@ def cmd_validate_fmu(args):
         v.write_summary(args.out, args.fmu, None, [], str(exc))
         return 1
     print(f"validate-fmu: {identity.line()}: interface and defaults are the loop's; "
-          f"{len(names)} scenarios x {', '.join(r.label for r in runs)}")
+          f"{v.plan(runs, names)}")
     outcomes = v.run_all(args.fmu, runs, names, args.out, log=print)
     v.write_summary(args.out, args.fmu, identity, outcomes)
     if args.junit:

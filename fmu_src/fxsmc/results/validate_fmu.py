@@ -103,7 +103,7 @@ def wrong_defaults(fmu, model=CONTROLLER):
         got = unit.call("getReal", unit.vrs([p.name for p in rows]))
     finally:
         unit.free()
-    return [f"{p.name} = {g:.17g} (the loop's: {p.default!r})"
+    return [f"{p.name} = {float(g)!r} (the loop's: {p.default!r})"
             for p, g in zip(rows, got) if g != p.default]
 
 
@@ -154,8 +154,14 @@ def run_all(fmu, runs, names, out, log=print):
 def summary_line(identity, outcomes, runs, names):
     failed = [o for o in outcomes if not o.passed]
     what = (f"{len(outcomes) - len(failed)} of {len(outcomes)} runs within tolerance "
-            f"({len(names)} scenarios x {', '.join(r.label for r in runs)})")
+            f"({plan(runs, names)})")
     return (f"validate-fmu: {'FAIL: ' if failed else ''}{what}: {identity.line()}")
+
+
+def plan(runs, names):
+    """'8 scenarios x fmpy gauss-seidel, fmpy jacobi'"""
+    return (f"{len(names)} scenario{'s' if len(names) != 1 else ''} x "
+            f"{', '.join(r.label for r in runs)}")
 
 
 def write_summary(out, fmu, identity, outcomes, failure=""):
