@@ -1,52 +1,52 @@
 #!/usr/bin/env bash
-# Validate the controller FMU in the closed loop against the golden traces, as a user's CI
-# would after changing it (docs/ci-validation.md explains each step). Usage:
-#   .ci/validate.sh [WORKDIR]        (default build/ci; needs fxsmc installed with the
-#                                     libcosim extra: pip install '.[libcosim]')
-# To validate your own FixedTimeSMC.fmu, put it in WORKDIR/ssp/resources/ after step 2.
+# Validate controller FMUs in the closed loop against the golden traces with
+# `fxsmc validate-fmu`, as a user's CI does (docs/ci-validation.md). Usage:
+#   .ci/validate.sh [WORKDIR [FMU]]   WORKDIR default build/ci; FMU: yours (default: our
+#                                     three controller FMUs, built into WORKDIR/out). Needs
+#                                     fxsmc with the libcosim extra: pip install '.[libcosim]'
 set -euo pipefail
 work=${1:-build/ci}
-refs=tests/reference
-# every scenario has a golden trace and a parameter set of the SSP
-sets=$(python -c "from fxsmc import scenarios; print(' '.join(scenarios.SCENARIOS))")
-
-# 1. Build the FMUs and the SSP; check FMI compliance.
-fxsmc build --out "$work/out" > /dev/null
-for f in "$work"/out/*.fmu; do fmpy validate "$f"; done
-
-# 2. Unpack the SSP: the engines read the folder, so an FMU can be swapped in here.
-rm -rf "$work/ssp" && mkdir -p "$work/ssp"
-python -m zipfile -e "$work/out/ClosedLoop.ssp" "$work/ssp"
+fmu=${2:-}
 
 # OMSimulator, if this machine has it (required under CI=true).
+jacobi=libcosim
 if python -c "from fxsmc.engines import omsimulator; omsimulator.find()" 2>/dev/null; then
-  oms=yes
+  jacobi="$jacobi,omsimulator"
 elif [ "${CI:-}" = true ]; then
   python -c "from fxsmc.engines import omsimulator; omsimulator.find()"   # says where it looked
   exit 1
 else
-  oms=no; echo "validate.sh: OMSimulator not found, its step is skipped"
+  echo "validate.sh: OMSimulator not found, its runs are skipped"
 fi
 
-for set in $sets; do
-  # 3. Gauss-Seidel (our fmpy master): the golden trace to rounding.
-  fxsmc simulate --ssp "$work/ssp" --parameter-set "$set" --engine fmpy --out "$work/fmpy/$set"
-  fxsmc validate "$work/fmpy/$set/trace.csv" --reference "$refs/$set.csv" \
-    --tolerances "$refs/tolerances-gauss-seidel.json"
+# Every engine that runs FMUs of the FMU's FMI version: libcosim and OMSimulator run FMI 2.0.
+engines_for() {
+  case $(python -c "import sys; from fxsmc.fmi import interface; print(interface.fmi_version(sys.argv[1]))" "$1") in
+    3) echo "fmpy,fmpy:jacobi" ;;
+    *) echo "fmpy,fmpy:jacobi,$jacobi" ;;
+  esac
+}
 
-  # 4. Jacobi (libcosim, OMSimulator): u acts one step later; the one-step delay's
-  #    tolerances, per signal, in one file.
-  engines="libcosim"
-  [ "$oms" = yes ] && engines="$engines omsimulator"
-  for engine in $engines; do
-    fxsmc simulate --ssp "$work/ssp" --parameter-set "$set" --engine "$engine" \
-      --out "$work/$engine/$set"
-    fxsmc validate "$work/$engine/$set/trace.csv" --reference "$refs/$set.csv" \
-      --tolerances "$refs/tolerances-jacobi.json"
-  done
+if [ -n "$fmu" ]; then
+  fmus=("$fmu")
+else
+  # 1. Build our FMUs and the SSP; check FMI compliance of each.
+  fxsmc build --out "$work/out" > /dev/null
+  for f in "$work"/out/*.fmu; do fmpy validate "$f"; done
+  fmus=("$work/out/FixedTimeSMC-native.fmu" "$work/out/FixedTimeSMC-fmi3.fmu"
+        "$work/out/FixedTimeSMC.fmu")
+fi
+
+# 2. Each controller FMU end to end: interface, defaults, every scenario, every engine.
+for f in "${fmus[@]}"; do
+  [ -n "$fmu" ] && fmpy validate "$f"
+  fxsmc validate-fmu "$f" --engines "$(engines_for "$f")" \
+    --out "$work/validate/$(basename "$f" .fmu)"
 done
 
-# 5. The FMI cross-check submission, checked by fmpy's checker.
-fxsmc crosscheck --out "$work/crosscheck" > /dev/null
-python -m fmpy.cross_check.validate_vendor_repo "$work/crosscheck"
+# 3. The FMI cross-check submission of our controller, checked by fmpy's checker.
+if [ -z "$fmu" ]; then
+  fxsmc crosscheck --out "$work/crosscheck" > /dev/null
+  python -m fmpy.cross_check.validate_vendor_repo "$work/crosscheck"
+fi
 echo "validate.sh: all checks passed"
