@@ -336,3 +336,19 @@ def test_enumeration_reads_back_through_get_integer(fmus):
     unit.call("exitInitializationMode")
     assert unit.call("getInteger", vr) == [4]
     unit.free()
+
+
+@pytest.mark.parametrize("kind", ["native", "fmi3", "python"])
+def test_a_whole_number_parameter_refuses_a_fraction(fmus, kind):
+    """noise_seed = 1.5 is an FMI error naming it and its range, in every plant FMU (it was
+    truncated to 1)."""
+    unit = Unit(fmus[fmu_key(models.MANIPULATOR, kind)], "plant")
+    try:
+        unit.call("setupExperiment", None, 0.0)
+        unit.call("enterInitializationMode")
+        unit.set_values({"noise_seed": 1.5})
+        with pytest.raises(FmuError, match=r"invalid parameter: noise_seed = 1.5: must be a "
+                                           r"whole number in \[0, 2.14748e\+09\)"):
+            unit.call("exitInitializationMode")
+    finally:
+        unit.free()

@@ -70,7 +70,7 @@ def test_validate_accepts_the_unperturbed_run(tmp_path, capsys):
 @pytest.mark.parametrize("content,message", [
     ("", "empty file"),
     ("time,y\n0,1\n0.1,nan\n0.2,1\n", "column 'y' is not finite at row 3"),
-    ("time,y\n0,1\n0.2,1\n0.1,1\n", "time is not increasing at row 4"),
+    ("time,y\n0,1\n0.2,1\n0.1,1\n", "time is not increasing at row 4 (t = 0.1)"),
     ("time,z\n0,1\n0.1,1\n", "headers differ"),
 ])
 def test_bad_input_is_exit_2(tmp_path, capsys, content, message):
@@ -204,3 +204,30 @@ def test_every_result_sample_is_checked_against_a_coarser_reference(tmp_path):
     r, = validate.compare(write(tmp_path / "res.csv", t, y=y), ref, abs_tol=1e-9, rel_tol=0)
     assert not r.passed and r.worst_time == pytest.approx(0.005)
     assert r.worst == pytest.approx(1.0, abs=1e-8)
+
+
+def test_messages_show_numpy_scalars_as_numbers():
+    """A campaign's draws are numpy scalars: a message names the number, not np.float64(..)."""
+    from fxsmc import parameters
+    with pytest.raises(parameters.ParameterError) as err:
+        parameters.lookup("sigma").check(np.float64(1.5))
+    assert str(err.value) == "sigma = 1.5: must be in (0, 1)"
+    from fxsmc.paper.observer import Observer
+    with pytest.raises(ValueError) as err:
+        Observer(alpha=10.0, beta=10.0, sigma=0.5, k3=4.0, b=1.0, tau=np.float64(0.1),
+                 L=np.float64(10.0))
+    assert "np." not in str(err.value) and "observer_tau = 0.1" in str(err.value)
+
+
+@pytest.mark.parametrize("seed,accepted", [("1", True), ("1.5", False), ("1.9", False),
+                                           ("2e0", True)])
+def test_whole_number_parameters_refuse_fractions(tmp_path, capsys, seed, accepted):
+    """noise_seed is a whole number: 1.5 and 1.9 were truncated to 1 (the same trace)."""
+    code = main(["simulate", "--scenario", "example1-noisy", "--stop", "0.01", "--set",
+                 f"noise_seed={seed}", "--out", str(tmp_path / "run")])
+    err = capsys.readouterr().err
+    if accepted:
+        assert code == 0
+    else:
+        assert code == 2 and err.count("\n") == 1 and not (tmp_path / "run").exists()
+        assert f"noise_seed = {seed}: must be a whole number in [0, 2.14748e+09)" in err

@@ -6,7 +6,7 @@ belongs to. The CLI checks, `fxsmc scenarios --show`, the FMU variable declarati
 parameter checks, and the README's table are all made from these rows.
 """
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 CONTROLLERS = ("proposed", "proposed-as-printed", "proposed-discontinuous", "li", "liu")
 DISTURBANCES = ("none", "constant", "sine", "example1")
@@ -32,15 +32,19 @@ class ParameterError(ValueError):
 
 @dataclass(frozen=True)
 class Range:
-    """A real interval; `None` ends are unbounded. `nonzero` excludes 0 (input gain b)."""
+    """A real interval; `None` ends are unbounded. `nonzero` excludes 0 (input gain b);
+    `whole`: whole numbers only (a seed: 1.5 is refused, not truncated to 1)."""
     low: float = None
     high: float = None
     low_open: bool = True
     high_open: bool = True
     nonzero: bool = False
+    whole: bool = False
 
     def contains(self, x):
         if not math.isfinite(x):
+            return False
+        if self.whole and not float(x).is_integer():
             return False
         if self.nonzero and x == 0.0:
             return False
@@ -51,6 +55,8 @@ class Range:
         return True
 
     def __str__(self):
+        if self.whole:
+            return "a whole number " + str(replace(self, whole=False))
         if self.low is None and self.high is None:
             return "finite and != 0" if self.nonzero else "finite"
         if self.high is None:
@@ -158,7 +164,8 @@ class Parameter:
             if not isinstance(value, bool):
                 raise ParameterError(f"{self.name} = {value!r}: must be {self.valid}")
         elif not self.range.contains(float(value)):
-            raise ParameterError(f"{self.name} = {value!r}: must be {self.valid}")
+            # float(): a numpy scalar (a campaign's draw) reads as its number, not np.float64(..)
+            raise ParameterError(f"{self.name} = {float(value)!r}: must be {self.valid}")
         return value
 
 
@@ -248,8 +255,8 @@ TABLE = (
        "", "rad", NONNEGATIVE),
     _p("noise_qd", "plant", 0.0, "standard deviation of the Gaussian noise on the measured "
        "q'", "", "rad/s", NONNEGATIVE),
-    _p("noise_seed", "plant", 0.0, "seed of the measurement noise (a whole number)", "", "",
-       Range(0.0, 2.0 ** 31, low_open=False)),
+    _p("noise_seed", "plant", 0.0, "seed of the measurement noise", "", "",
+       Range(0.0, 2.0 ** 31, low_open=False, whole=True)),
     _p("actuator_u_max", "plant", 0.0, "actuator saturation |u| <= actuator_u_max inside "
        "the plant; 0 disables it", "", "N.m", NONNEGATIVE),
     _p("max_step", "plant", 1e-3, "largest internal RK4 step of the plant", "", "s"),

@@ -39,6 +39,7 @@ int fx_range_contains(const FxRange *r, double x)
 {
     if (!isfinite(x)) return 0;
     if (r->nonzero && x == 0.0) return 0;
+    if (r->whole && x != floor(x)) return 0;
     if (r->has_low && (x < r->low || (r->low_open && x == r->low))) return 0;
     if (r->has_high && (x > r->high || (r->high_open && x == r->high))) return 0;
     return 1;

@@ -27,6 +27,7 @@ typedef struct {
     double high;
     int high_open;
     int nonzero;
+    int whole;                 /* whole numbers only (a seed) */
 } FxRange;
 
 typedef struct {

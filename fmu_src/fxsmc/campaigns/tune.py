@@ -329,7 +329,7 @@ def varied_of(problem, row):
 
 def set_args(varied):
     """The setting as --set options, exact (repr) so that they give the same run."""
-    return " ".join(f"--set {n}={v!r}" for n, v in varied.items())
+    return " ".join(f"--set {n}={float(v)!r}" for n, v in varied.items())
 
 
 def metrics_of(trace, values):

@@ -31,7 +31,7 @@ def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=Non
     h, n = values["step"], steps(values)
     step_ns = int(round(h * 1e9))
     if abs(step_ns * 1e-9 - h) > 1e-15 * max(1.0, h):
-        raise SimulationError(f"step = {h!r} s is not a whole number of nanoseconds "
+        raise SimulationError(f"step = {float(h)!r} s is not a whole number of nanoseconds "
                               "(libcosim's clock)")
     with tempfile.TemporaryDirectory(prefix="fxsmc-libcosim-") as tmp:
         tmp = Path(tmp)

@@ -13,11 +13,11 @@ def _c_string(s):
 
 def _c_range(r):
     if r is None:
-        return "{0, 0.0, 0, 0, 0.0, 0, 0}"
-    return "{%d, %s, %d, %d, %s, %d, %d}" % (
+        return "{0, 0.0, 0, 0, 0.0, 0, 0, 0}"
+    return "{%d, %s, %d, %d, %s, %d, %d, %d}" % (
         r.low is not None, _real(r.low if r.low is not None else 0.0), r.low_open,
         r.high is not None, _real(r.high if r.high is not None else 0.0), r.high_open,
-        r.nonzero)
+        r.nonzero, r.whole)
 
 
 def variable_header(guid, token, model=CONTROLLER):

@@ -64,7 +64,7 @@ class SmoothedPower:
         self.ka = (2.0 - p) * power(xi, p - 1.0)
         self.kb = (p - 1.0) * power(xi, p - 2.0)
         if not (math.isfinite(self.ka) and math.isfinite(self.kb)):   # a tiny xi, a huge p
-            raise InvalidConstant(f"the constants ka = {self.ka!r}, kb = {self.kb!r} of the "
+            raise InvalidConstant(f"the constants ka = {float(self.ka)!r}, kb = {float(self.kb)!r} of the "
                                   f"C1 replacement of sig(e)^p below |e| = xi are not finite")
 
     def value(self, e):
@@ -147,7 +147,7 @@ def make_law(v):
                        v["liu_beta"], v["liu_r1"], v["liu_r2"], v["liu_xi"])
     except InvalidConstant as exc:           # name the parameters the constants come from
         p, xi = ("li_alpha1", "li_xi") if name == "li" else ("liu_alpha", "liu_xi")
-        raise InvalidConstant(f"{p} = {v[p]!r}, {xi} = {v[xi]!r}: {exc}") from None
+        raise InvalidConstant(f"{p} = {float(v[p])!r}, {xi} = {float(v[xi])!r}: {exc}") from None
     raise ValueError(f"controller = {name!r}: unknown")
 
 

@@ -20,7 +20,7 @@ class InvalidConstant(ValueError):
 def xi_gains(k3):
     """(3.2): k1, k2 that make Xi and Xi' continuous at |y| = 1, from k3 > 0."""
     if not k3 > 0 or math.isinf(k3):
-        raise InvalidConstant(f"k3 = {k3!r}: must be a finite number > 0")
+        raise InvalidConstant(f"k3 = {float(k3)!r}: must be a finite number > 0")
     k1 = 1.4 * k3 / _D
     k2 = (math.sin(2.0) - 1.2 * math.sin(1.0) ** 2) / _D * k3
     return k1, k2
@@ -31,7 +31,7 @@ def phi_gains(sigma, k1):
 
     sin^2(sigma) - sigma*sin(2 sigma) < 0 on (0, 1), so both come out negative."""
     if not 0.0 < sigma < 1.0:
-        raise InvalidConstant(f"sigma = {sigma!r}: must be in (0, 1)")
+        raise InvalidConstant(f"sigma = {float(sigma)!r}: must be in (0, 1)")
     s2 = math.sin(sigma) ** 2
     c = s2 - sigma * math.sin(2.0 * sigma)
     k4 = sigma * (s2 / c + 1.0)

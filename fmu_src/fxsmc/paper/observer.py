@@ -67,7 +67,7 @@ class Observer:
         tau > 0: E' of (3.20) by the filtered derivative; L > 0: by Levant's differentiator
         (see the module docstring); both 0: the raw backward difference (3.21)."""
         if tau > 0.0 and L > 0.0:
-            raise ValueError(f"observer_tau = {tau!r} and observer_L = {L!r}: "
+            raise ValueError(f"observer_tau = {float(tau)!r} and observer_L = {float(L)!r}: "
                              "choose one noise-robust derivative (set the other to 0)")
         self.alpha = alpha
         self.beta = beta
@@ -114,8 +114,8 @@ class Observer:
         else:
             h = t - self.t
             if not h > 0.0:
-                raise ValueError(f"t = {t!r}: the observer's time must increase (its last "
-                                 f"sample was at t = {self.t!r})")
+                raise ValueError(f"t = {float(t)!r}: the observer's time must increase (its last "
+                                 f"sample was at t = {float(self.t)!r})")
             E_tilde = self.E - self.E_hat
             self.xi += h * (self.f + self.b * u_applied + self.alpha * self.E)     # (3.19)
             E = x2 - self.xi

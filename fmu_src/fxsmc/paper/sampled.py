@@ -52,27 +52,27 @@ class SampledController:
         for name, x in (("q", q), ("qd", qd), ("q_ref", q_ref), ("qd_ref", qd_ref),
                         ("qdd_ref", qdd_ref), ("f", f)):
             if not math.isfinite(x):
-                raise ValueError(f"input {name} = {x!r} at t = {t:g}: must be finite")
+                raise ValueError(f"input {name} = {float(x)!r} at t = {t:g}: must be finite")
         if u_applied is None:
             u_applied = self.u_last
         elif not math.isfinite(u_applied):
-            raise ValueError(f"input u_applied = {u_applied!r} at t = {t:g}: must be finite")
+            raise ValueError(f"input u_applied = {float(u_applied)!r} at t = {t:g}: must be finite")
         d_hat = 0.0
         if self.observer is not None:
             d_hat = self.observer.update(t, qd, f, u_applied)
             if not math.isfinite(d_hat):
                 o = self.observer
-                raise ArithmeticError(f"d_hat = {d_hat!r} at t = {t:g}: the disturbance "
-                                      f"observer overflowed (E = {o.E!r}, E_hat = {o.E_hat!r})")
+                raise ArithmeticError(f"d_hat = {float(d_hat)!r} at t = {t:g}: the disturbance "
+                                      f"observer overflowed (E = {float(o.E)!r}, E_hat = {float(o.E_hat)!r})")
         e1 = q - q_ref
         e2 = qd - qd_ref
         u, S = self.law(e1, e2, qdd_ref, f, self.b, d_hat)
         if not math.isfinite(S):
-            raise ArithmeticError(f"S = {S!r} at t = {t:g}: the sliding variable overflowed "
-                                  f"(e1 = {e1!r}, e2 = {e2!r})")
+            raise ArithmeticError(f"S = {float(S)!r} at t = {t:g}: the sliding variable overflowed "
+                                  f"(e1 = {float(e1)!r}, e2 = {float(e2)!r})")
         if not math.isfinite(u):            # before the limit: u_max would hide it
-            raise ArithmeticError(f"u = {u!r} at t = {t:g}: the control law overflowed "
-                                  f"(S = {S!r})")
+            raise ArithmeticError(f"u = {float(u)!r} at t = {t:g}: the control law overflowed "
+                                  f"(S = {float(S)!r})")
         u = saturate(u, self.u_max)
         self.u_last = u
         return Sample(u, S, e1, e2, d_hat)

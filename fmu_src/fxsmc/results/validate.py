@@ -57,7 +57,7 @@ def load(path):
             raise InputError(f"{path}: column {n!r} is not finite at row {i + 2}")
     if np.any(np.diff(t) <= 0):
         i = int(np.flatnonzero(np.diff(t) <= 0)[0])
-        raise InputError(f"{path}: time is not increasing at row {i + 3} (t = {t[i + 1]:.17g})")
+        raise InputError(f"{path}: time is not increasing at row {i + 3} (t = {float(t[i + 1])!r})")
     return names[0], data
 
 
