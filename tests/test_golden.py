@@ -29,3 +29,14 @@ def test_golden_comparison_detects_a_perturbed_gain():
     tr = simulate.run(scenarios.values("example1-case1", lambda1=3.0 * 1.01))
     dev = golden.max_deviation(tr, ref, ["e1"])
     assert dev["e1"][0] > 1e-4
+
+
+@pytest.mark.slow
+def test_docs_reproduction_is_what_fxsmc_reproduce_writes(tmp_path):
+    """docs/reproduction.md is `fxsmc reproduce --out docs`'s report.md, renamed (README):
+    regenerate it when a scenario or a number changes."""
+    pytest.importorskip("matplotlib")
+    from fxsmc.cli import main
+    assert main(["reproduce", "--out", str(tmp_path)]) == 0
+    docs = os.path.join(os.path.dirname(__file__), os.pardir, "docs", "reproduction.md")
+    assert (tmp_path / "report.md").read_text() == open(docs).read()

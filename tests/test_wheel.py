@@ -302,6 +302,16 @@ def test_a_missing_prebuilt_file_is_one_line(venv):
 
 
 @pytest.mark.slow
+def test_validate_fmu_finds_the_golden_traces_in_the_installed_wheel(venv):
+    """The golden traces and tolerance files are in the wheel (fxsmc/data/tests/reference)."""
+    fmu = _installed(venv) / "data" / "prebuilt" / models.CONTROLLER.fmu_file("native")
+    run = _fxsmc(venv, "validate-fmu", fmu, "--scenarios", "example1-case1", "--out",
+                 venv[2] / "validate-fmu")
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert "validate-fmu: 2 of 2 runs within tolerance" in run.stdout
+
+
+@pytest.mark.slow
 def test_the_readme_fmpy_script_runs_from_the_installed_package(venv):
     """docs/examples/fmpy_own_plant.py, as the README shows it, with the installed FMU; and
     without the u_applied connection (negative control) the commanded peak explodes."""

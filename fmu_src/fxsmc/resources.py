@@ -24,6 +24,10 @@ PREBUILT = DATA / "prebuilt" if INSTALLED else None
 CHECKOUT_OUT = None if INSTALLED else SOURCE_ROOT / "build" / "out"
 
 
+# The golden traces and their tolerance files (fxsmc.results.golden), relative to the root.
+GOLDEN = "tests/reference"
+
+
 class MissingFile(FileNotFoundError):
     """A file the package needs is not there (a broken install, or a build not run)."""
 

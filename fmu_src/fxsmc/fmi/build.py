@@ -29,11 +29,12 @@ def stderr_log(line):
 
 
 def source_folders():
-    """The source folders a wheel carries so that `fxsmc build` can rebuild (relative to
-    the source root): the glue, each model's folder, the engine's C, the C host, the SSP's."""
+    """The folders a wheel carries (relative to the source root): what `fxsmc build` needs
+    to rebuild (the glue, each model's folder, the engine's C, the C host, the SSP's), and
+    the golden traces with their tolerance files, which `fxsmc validate-fmu` reads."""
     from fxsmc.fmi import engine_library, host
     return [native.GLUE, *(m.folder for m in models.MODELS), engine_library.ENGINE,
-            str(Path(host.HOST).parent), SSP_SOURCES]
+            str(Path(host.HOST).parent), SSP_SOURCES, resources.GOLDEN]
 
 
 def fmu_files():

@@ -18,7 +18,7 @@ from fxsmc.engines import inprocess as simulate
 from fxsmc.engines.trace import COLUMNS
 from fxsmc.results import traces
 
-FOLDER = "tests/reference"      # relative to the source root (fxsmc.resources)
+FOLDER = resources.GOLDEN       # relative to the source root
 EVERY = 1                       # keep every control step
 # a master kind -> its tolerances file (docs/ci-validation.md says how each was measured)
 MASTER_KINDS = ("gauss-seidel", "jacobi")
