@@ -104,8 +104,9 @@ def test_the_cli_choices_are_the_registry():
     p = build_parser()
     assert list(_option(p, "simulate", "engine").choices) == list(engines.ENGINES)
     assert list(_option(p, "simulate", "order").choices) == list(ORDERS)
-    for dest in ("controller_fmu", "plant_fmu"):
-        assert list(_option(p, "simulate", dest).choices) == list(KINDS)
+    assert list(_option(p, "simulate", "plant_fmu").choices) == list(KINDS)
+    # the controller: a kind or the path of the user's FMU (the engine's check reads it)
+    assert _option(p, "simulate", "controller_fmu").metavar == "|".join(KINDS) + "|PATH"
     for command in ("sweep", "study", "tune"):
         assert list(_option(p, command, "engine").choices) == engines.campaign_engines()
     help_text = _option(p, "simulate", "engine").help

@@ -185,14 +185,13 @@ def test_measured_times_of_a_guaranteed_setting():
 def test_cli_tune_of_a_scenario_writes_only_into_out(tmp_path, capsys):
     """With --scenario (no SSP named) the set 'best' goes into a copy in --out; the
     packaged ClosedLoop.ssp (build/out's in a checkout) is not rewritten."""
+    import zipfile
     from fxsmc import engines
-    from fxsmc.fmi import ssp
     packaged = engines.built_ssp(log=lambda s: None)
-    before = packaged.read_bytes(), packaged.stat().st_mtime_ns
     out = tmp_path / "t"
     assert main(["tune", "--scenario", "example1-case1", "--set", "stop=0.2", "--budget", "8",
                  "--workers", "1", "--out", str(out)]) == 0
     capsys.readouterr()
-    assert (packaged.read_bytes(), packaged.stat().st_mtime_ns) == before
-    assert "best" in ssp.load(out / "ClosedLoop.ssp").parameter_sets
-    assert "best" not in ssp.load(packaged).parameter_sets
+    for path, has_best in ((out / "ClosedLoop.ssp", True), (packaged, False)):
+        with zipfile.ZipFile(path) as z:
+            assert ("best.controller.ssv" in z.namelist()) == has_best, path

@@ -109,3 +109,37 @@ def test_simulate_with_a_controller_fmu_path_names_it_in_metrics(fmus, tmp_path,
     ran = json.loads((tmp_path / "run" / "metrics.json").read_text())["fmus"]
     assert ran["controller"]["path"] == str(fmu) and ran["controller"]["sha256"] == sha256(fmu)
     assert ran["plant"]["path"].endswith("ClosedLoop.ssp:resources/Manipulator-native.fmu")
+
+
+def test_junit_report_of_the_runs(fmus, tmp_path, capsys):
+    """--junit: one suite per run through fxsmc.results.junit (the runners' issue); a run
+    that diverged is one failed case, the interface check's stop another."""
+    pytest.importorskip("fxsmc.results.junit")
+    from xml.etree import ElementTree as ET
+    fmu = fmu_variants.ignoring_u_applied(tmp_path / "build")
+    report = tmp_path / "report.xml"
+    code, _ = validate_fmu(capsys, fmu, tmp_path / "out", "--scenarios", "example1-case1",
+                           "--junit", str(report))
+    assert code == 1
+    suites = {s.get("name"): s for s in ET.parse(report).getroot()}
+    gs, jacobi = suites["example1-case1 fmpy gauss-seidel"], suites["example1-case1 fmpy jacobi"]
+    assert (gs.get("tests"), gs.get("failures")) == ("9", "0")
+    case, = jacobi.findall("testcase")
+    assert case.get("name") == "run" and "diverged" in case.find("failure").get("message")
+    fake = tmp_path / "FixedTimeSMC.fmu"
+    shutil.copyfile(fmus[fmu_key(REFERENCE, "native")], fake)
+    code, _ = validate_fmu(capsys, fake, tmp_path / "out2", "--junit", str(report))
+    case, = ET.parse(report).getroot().iter("testcase")
+    assert code == 1 and case.get("name") == "interface"
+    assert "is not a FixedTimeSMC" in case.find("failure").get("message")
+
+
+def test_junit_without_the_writer_is_one_line(fmus, tmp_path, capsys, monkeypatch):
+    import sys
+    import fxsmc.results
+    monkeypatch.setitem(sys.modules, "fxsmc.results.junit", None)      # not installed
+    monkeypatch.delattr(fxsmc.results, "junit", raising=False)
+    code = main(["validate-fmu", str(fmus[fmu_key(CONTROLLER, "native")]), "--junit",
+                 str(tmp_path / "r.xml"), "--out", str(tmp_path)])
+    err = capsys.readouterr().err
+    assert code == 2 and "no JUnit writer" in err and err.count("\n") == 1

@@ -228,39 +228,42 @@ def cmd_validate(args):
 
 
 def cmd_validate_fmu(args):
-    from fxsmc.fmi.interface import InterfaceError
+    from fxsmc.fmi import interface
     from fxsmc.results import validate_fmu as v
-    try:
-        runs = v.parse_runs(args.engines, args.fmu)
-    except EngineError as exc:
-        if not os.path.isfile(args.fmu) or "not an FMU" in str(exc):
-            print(f"validate-fmu: FAIL: {str(exc).removeprefix('--controller-fmu ')}")
-            v.write_summary(args.out, args.fmu, None, [], str(exc))
-            return 1
-        raise UsageError(str(exc)) from None
     names = v.scenario_names(args.scenarios)
-    try:
-        identity = v.check(args.fmu)
-    except InterfaceError as exc:          # the one line naming what is missing or wrong
+    if args.junit:
+        # The one JUnit writer is fxsmc.results.junit (the runners' issue, branch
+        # h-fmpyssp); until it is merged, --junit says so before anything runs.
+        try:
+            from fxsmc.results import junit  # noqa: F401
+        except ImportError:
+            raise UsageError("--junit: this fxsmc has no JUnit writer "
+                             "(fxsmc.results.junit) yet") from None
+
+    def stop(exc):                          # the one line naming what is missing or wrong
         print(f"validate-fmu: FAIL: {exc}")
         v.write_summary(args.out, args.fmu, None, [], str(exc))
+        if args.junit:
+            v.write_junit(args.junit, [], args.fmu, stopped=str(exc))
         return 1
+    try:
+        identity = interface.check(args.fmu)
+    except interface.InterfaceError as exc:
+        return stop(exc)
+    try:                                    # an engine that cannot run this FMU: exit 2
+        runs = v.parse_runs(args.engines, args.fmu)
+    except EngineError as exc:
+        raise UsageError(str(exc)) from None
+    try:
+        v.check_defaults(args.fmu)
+    except interface.InterfaceError as exc:
+        return stop(exc)
     print(f"validate-fmu: {identity.line()}: interface and defaults are the loop's; "
           f"{v.plan(runs, names)}")
     outcomes = v.run_all(args.fmu, runs, names, args.out, log=print)
     v.write_summary(args.out, args.fmu, identity, outcomes)
     if args.junit:
-        # JUnit report: one <testcase> per run, through the one writer of the runners'
-        # issue, fxsmc.results.junit.write (h-fmpyssp). NOT ON MAIN YET: until it is, --junit
-        # says so in one line (exit 2) instead of writing a second JUnit writer here.
-        try:
-            from fxsmc.results import junit
-        except ImportError:
-            raise UsageError("--junit: this fxsmc has no JUnit writer yet "
-                             "(fxsmc.results.junit)") from None
-        junit.write(args.junit, [
-            {"classname": f"validate-fmu.{o.run.folder}", "name": o.scenario,
-             "time": o.seconds, "failure": o.failure or None} for o in outcomes])
+        v.write_junit(args.junit, outcomes, args.fmu)
     print(v.summary_line(identity, outcomes, runs, names))
     return 0 if all(o.passed for o in outcomes) else 1
 

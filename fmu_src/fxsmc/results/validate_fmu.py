@@ -1,7 +1,7 @@
 """`fxsmc validate-fmu FMU`: one controller FMU validated end to end, as a user's CI runs it
 (docs/ci-validation.md).
 
-First what can be said without running it: its interface against what the loop needs
+First what can be said before the runs: its interface against what the loop needs
 (fxsmc.fmi.interface.check: names, causality, variability, types, units, FMI version, a
 binary for this platform) and its own defaults of the law's and observer's real parameters,
 read from the running binary (a tool that sets no parameter runs those, so a rebuilt FMU
@@ -15,7 +15,7 @@ files that ran, plot.png); DIR/summary.json holds the verdicts and the FMU's ide
 import json
 import os
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from fxsmc import engines, scenarios
@@ -53,6 +53,8 @@ class Outcome:
     run: Run
     failure: str            # "" when it passed
     seconds: float
+    rows: list = field(default_factory=list)    # validate.SignalResult of each signal
+    trace: str = ""                             # the run's trace.csv
 
     @property
     def passed(self):
@@ -107,10 +109,8 @@ def wrong_defaults(fmu, model=CONTROLLER):
             for p, g in zip(rows, got) if g != p.default]
 
 
-def check(fmu):
-    """The FMU's Identity if its interface and defaults are the loop's; InterfaceError
-    (one line) otherwise."""
-    identity = interface.check(fmu)
+def check_defaults(fmu):
+    """InterfaceError (one line) unless the running binary's defaults are the table's."""
     try:
         wrong = wrong_defaults(fmu)
     except SimulationError as exc:
@@ -119,7 +119,6 @@ def check(fmu):
         raise interface.InterfaceError(
             f"{fmu}: its defaults are not the loop's: {'; '.join(wrong)} (a tool that sets "
             "no parameter runs another controller)")
-    return identity
 
 
 def run_all(fmu, runs, names, out, log=print):
@@ -135,6 +134,7 @@ def run_all(fmu, runs, names, out, log=print):
         for run in runs:
             folder = Path(out) / run.folder / name
             t0 = time.perf_counter()
+            rows = []
             try:
                 trace = engines.run(values, run.engine, order=run.order, controller_fmu=path)
                 output.write(folder, trace, values, f"{name} ({run.label}, {Path(fmu).name})",
@@ -145,7 +145,8 @@ def run_all(fmu, runs, names, out, log=print):
                                     f"{r.worst_time:g} s" for r in rows if not r.passed)
             except (SimulationError, ArithmeticError, validate.Incomplete) as exc:
                 failure = str(exc).splitlines()[0]
-            o = Outcome(name, run, failure, time.perf_counter() - t0)
+            o = Outcome(name, run, failure, time.perf_counter() - t0, rows,
+                        str(folder / "trace.csv"))
             outcomes.append(o)
             log(f"  {name:18s} {run.label:22s} {'pass' if o.passed else 'FAIL  ' + failure}")
     return outcomes
@@ -182,6 +183,38 @@ def write_summary(out, fmu, identity, outcomes, failure=""):
         json.dump(doc, fh, indent=2)
         fh.write("\n")
     return doc
+
+
+def write_junit(path, outcomes, fmu, stopped=""):
+    """The runs as a JUnit report through the one JUnit writer, fxsmc.results.junit (the
+    runners' issue): one <testsuite> per run, one <testcase> per signal; a run that ended
+    before its comparison (it diverged, an FMU error, a trace too short) is one failed
+    <testcase> named 'run'; an FMU stopped by its check (`stopped`: why) one suite whose
+    one failed <testcase> is 'interface'."""
+    from fxsmc.results import junit
+    suites = []
+    if stopped:
+        suites.append(_failed_case(junit.suite([], str(fmu), "", name=f"{fmu}"),
+                                   "interface", stopped, "InterfaceError", 0.0))
+    for o in outcomes:
+        node = junit.suite(o.rows, o.trace, golden.trace_path(o.scenario),
+                           name=f"{o.scenario} {o.run.label}",
+                           tolerances_file=golden.tolerances_path(o.run.master_kind))
+        if o.failure and not o.rows:
+            _failed_case(node, "run", o.failure, "RunFailed", o.seconds)
+        suites.append(node)
+    return junit.write(path, suites, name="fxsmc validate-fmu")
+
+
+def _failed_case(suite, name, message, kind, seconds):
+    """Add one failed <testcase> to a <testsuite> of fxsmc.results.junit, and count it."""
+    from xml.etree import ElementTree as ET
+    case = ET.SubElement(suite, "testcase", name=name, classname=suite.get("name"),
+                         time=f"{seconds:.3f}")
+    ET.SubElement(case, "failure", message=message, type=kind)
+    for key in ("tests", "failures"):
+        suite.set(key, str(int(suite.get(key)) + 1))
+    return suite
 
 
 def scenario_names(text):
