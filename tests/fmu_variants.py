@@ -48,3 +48,16 @@ def only_binaries(fmu, folder, out):
                 continue
             dst.writestr(info, src.read(info.filename))
     return Path(out)
+
+
+def edited_description(fmu, out, old, new):
+    """A copy of `fmu` whose modelDescription.xml has `old` replaced by `new` (once)."""
+    with zipfile.ZipFile(fmu) as src, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as dst:
+        for info in src.infolist():
+            data = src.read(info.filename)
+            if info.filename == "modelDescription.xml":
+                text = data.decode()
+                assert text.count(old) == 1, old
+                data = text.replace(old, new).encode()
+            dst.writestr(info, data)
+    return Path(out)

@@ -172,3 +172,22 @@ def test_every_accepted_request_runs_and_equals_the_inprocess_trace(fmus, refere
         assert np.max(np.abs(trace["e1"] - gauss_seidel["e1"])) < 5e-3
         for c in COLUMNS:
             np.testing.assert_allclose(trace[c], jacobi[c], rtol=1e-9, atol=1e-9, err_msg=c)
+
+
+@pytest.mark.parametrize("options,message", [
+    (["--engine", "fmpy", "--controller-fmu", "missing.fmu"],
+     "--controller-fmu missing.fmu: no such file"),
+    (["--engine", "inprocess", "--controller-fmu", "mine.fmu"],
+     "--controller-fmu needs an FMU engine"),
+    (["--engine", "fmpy", "--plant-fmu", "mine.fmu"],
+     "argument --plant-fmu: invalid choice: 'mine.fmu'"),
+    (["--engine", "fmpy", "--controller-fmu", "nativ"],
+     "unknown FMU kind (one of: python, native, fmi3 or the path of an .fmu)"),
+])
+def test_a_controller_fmu_path_is_checked_before_anything_runs(tmp_path, capsys, options,
+                                                              message):
+    code = main(["simulate", "--scenario", "example1-case1", *options, "--out",
+                 str(tmp_path / "run")])
+    err = capsys.readouterr().err
+    assert code == 2 and message in err and err.count("\n") == 1
+    assert not (tmp_path / "run").exists()

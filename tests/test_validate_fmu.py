@@ -143,3 +143,30 @@ def test_junit_without_the_writer_is_one_line(fmus, tmp_path, capsys, monkeypatc
                  str(tmp_path / "r.xml"), "--out", str(tmp_path)])
     err = capsys.readouterr().err
     assert code == 2 and "no JUnit writer" in err and err.count("\n") == 1
+
+
+Q = ('<ScalarVariable name="q" valueReference="33" description="measured position x1 = q at '
+     'this communication point" causality="input" variability="continuous">\n'
+     '      <Real start="0.0" unit="rad" />')
+
+
+L1 = ('<ScalarVariable name="lambda1" valueReference="1" description="λ1: sliding-surface gain '
+      'of (3.24) [finite and &gt; 0]" causality="parameter" variability="tunable">')
+
+
+@pytest.mark.parametrize("old,new,message", [
+    (Q, Q.replace('unit="rad"', 'unit="deg"'), "q has unit deg, not rad"),
+    (Q, Q.replace('variability="continuous"', 'variability="discrete"'),
+     "q is discrete, not continuous"),
+    (Q, Q.replace('name="q"', 'name="q_measured"'), "no input q"),
+    (L1, L1.replace('name="lambda1"', 'name="lambda_1"'), "no parameter lambda1"),
+    (L1, L1.replace('causality="parameter" variability="tunable"',
+                    'causality="input" variability="continuous"'),
+     "lambda1 is input, not parameter"),
+])
+def test_each_interface_problem_is_named(fmus, tmp_path, capsys, old, new, message):
+    """Our controller with one thing of its modelDescription changed: stopped, named."""
+    fmu = fmu_variants.edited_description(fmus[fmu_key(CONTROLLER, "native")],
+                                          tmp_path / "FixedTimeSMC.fmu", old, new)
+    code, out = validate_fmu(capsys, fmu, tmp_path / "out")
+    assert code == 1 and out.count("\n") == 1 and message in out, out
