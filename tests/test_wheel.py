@@ -23,7 +23,7 @@ from fxsmc.fmi import archive, build, engine_library, platforms
 ROOT = Path(__file__).resolve().parents[1]
 REF = ROOT / "tests" / "reference"
 WHEEL = "fxsmc-0.1.0-py3-none-any.whl"
-GOLDEN = REF / "example1-case1.csv"
+GOLDEN = REF / "example1-case1.csv.gz"
 # engine -> its default order, whose tolerance file it is checked with (the Jacobi
 # engines' trace lags by one step)
 ENGINES = {e.name: e.default_order for e in engines.ENGINES.values()}
@@ -240,7 +240,7 @@ def test_every_engine_of_the_installed_wheel_matches_the_golden_trace(venv, engi
     assert "0 outside" in check.stdout
     # negative control: the same check fails against another scenario's golden trace
     wrong = _fxsmc(venv, "validate", out / "trace.csv", "--reference",
-                   REF / "example1-case2.csv", "--tolerances", tolerances)
+                   REF / "example1-case2.csv.gz", "--tolerances", tolerances)
     assert wrong.returncode == 1 and " 0 outside" not in wrong.stdout
 
 
@@ -299,6 +299,16 @@ def test_a_missing_prebuilt_file_is_one_line(venv):
             os.replace(hidden, prebuilt / file)
         assert run.returncode == 1
         assert run.stderr.count("\n") == 1 and says in run.stderr, run.stderr
+
+
+@pytest.mark.slow
+def test_validate_fmu_finds_the_golden_traces_in_the_installed_wheel(venv):
+    """The golden traces and tolerance files are in the wheel (fxsmc/data/tests/reference)."""
+    fmu = _installed(venv) / "data" / "prebuilt" / models.CONTROLLER.fmu_file("native")
+    run = _fxsmc(venv, "validate-fmu", fmu, "--scenarios", "example1-case1", "--out",
+                 venv[2] / "validate-fmu")
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert "validate-fmu: 2 of 2 runs within tolerance" in run.stdout
 
 
 @pytest.mark.slow

@@ -126,8 +126,12 @@ def cmd_simulate(args):
         title += (f", {order}, {args.controller_fmu or 'native'} controller FMU, "
                   f"{args.plant_fmu or 'native'} plant FMUs")
     title += ")"
-    m, written = results.write(args.out, trace, values, title, log=_stderr)
-    per_joint = {"": m} if "IAE" in m else {f"{j}: ": x for j, x in m.items()}
+    fmus = None
+    if engine.runs_fmus:                  # metrics.json names each FMU file that ran
+        from fxsmc.results import validate_fmu
+        fmus = validate_fmu.identities(args.ssp, args.controller_fmu, args.plant_fmu)
+    m, written = results.write(args.out, trace, values, title, log=_stderr, fmus=fmus)
+    per_joint = {"": m} if "IAE" in m else {f"{j}: ": x for j, x in m.items() if j != "fmus"}
     print(f"{label}: " + "; ".join(f"{j}IAE {x['IAE']:.4f}  ISE {x['ISE']:.4f}  peak |u| "
                                    f"{x['peak_u']:.2f}" for j, x in per_joint.items())
           + f"  -> {args.out}/{', '.join(written)}")
@@ -253,6 +257,9 @@ def cmd_validate(args):
                                     t.time)
     except validate.InputError as exc:
         raise UsageError(str(exc)) from None
+    except validate.Incomplete as exc:        # a failed check, not a bad argument
+        print(f"FAIL: {exc}")
+        return 1
     can_plot = all(r.passed for r in rows) or _can_plot("a failing signal's tube plot")
     if tolerances:
         print(f"{args.result} against {args.reference}: tolerances of {args.tolerances}")
@@ -274,6 +281,47 @@ def cmd_validate(args):
     # Not "N passed, N failed": a CI reading closing lines must not take it for a test run.
     print(f"signals: {len(rows) - len(failed)} within tolerance, {len(failed)} outside")
     return 1 if failed else 0
+
+
+def cmd_validate_fmu(args):
+    from fxsmc.fmi import interface
+    from fxsmc.results import validate_fmu as v
+    names = v.scenario_names(args.scenarios)
+    if args.junit:
+        # The one JUnit writer is fxsmc.results.junit (the runners' issue, branch
+        # h-fmpyssp); until it is merged, --junit says so before anything runs.
+        try:
+            from fxsmc.results import junit  # noqa: F401
+        except ImportError:
+            raise UsageError("--junit: this fxsmc has no JUnit writer "
+                             "(fxsmc.results.junit) yet") from None
+
+    def stop(exc):                          # the one line naming what is missing or wrong
+        print(f"validate-fmu: FAIL: {exc}")
+        v.write_summary(args.out, args.fmu, None, [], str(exc))
+        if args.junit:
+            v.write_junit(args.junit, [], args.fmu, stopped=str(exc))
+        return 1
+    try:
+        identity = interface.check(args.fmu)
+    except interface.InterfaceError as exc:
+        return stop(exc)
+    try:                                    # an engine that cannot run this FMU: exit 2
+        runs = v.parse_runs(args.engines, args.fmu)
+    except EngineError as exc:
+        raise UsageError(str(exc)) from None
+    try:
+        v.check_defaults(args.fmu)
+    except interface.InterfaceError as exc:
+        return stop(exc)
+    print(f"validate-fmu: {identity.line()}: interface and defaults are the loop's; "
+          f"{v.plan(runs, names)}")
+    outcomes = v.run_all(args.fmu, runs, names, args.out, log=print)
+    v.write_summary(args.out, args.fmu, identity, outcomes)
+    if args.junit:
+        v.write_junit(args.junit, outcomes, args.fmu)
+    print(v.summary_line(identity, outcomes, runs, names))
+    return 0 if all(o.passed for o in outcomes) else 1
 
 
 def _can_plot(what):
@@ -510,7 +558,7 @@ def cmd_golden(args):
     from fxsmc.results import golden
     count = golden.write(args.out, args.every, log=lambda s: print(s, file=sys.stderr))
     print(f"wrote {count} reference traces to {args.out} (the two-link arm's in "
-          f"{args.out}/{golden.FOLDER['TwoLinkArm']})")
+          f"{args.out}/{golden.SYSTEM_FOLDER['TwoLinkArm']})")
 
 
 def _engine_help():
@@ -558,10 +606,11 @@ def build_parser():
                    "libcosim's and OMSimulator's only order)")
     s.add_argument("--no-u-applied", action="store_true",
                    help="leave the controller's u_applied input unconnected (FMU engines)")
-    s.add_argument("--controller-fmu", choices=KINDS,
-                   help="which controller FMU of the SSP the FMU engines run: the native one "
-                   "(FMI 2.0, the SSD's default), the pythonfmu one, or the native FMI 3.0 "
-                   f"one ({_fmi3_engines()})")
+    s.add_argument("--controller-fmu", metavar="|".join(KINDS) + "|PATH",
+                   help="which controller FMU the FMU engines run: the SSP's native one "
+                   "(FMI 2.0, the SSD's default), its pythonfmu one, its native FMI 3.0 "
+                   f"one ({_fmi3_engines()}), or the .fmu file at PATH (your own; "
+                   "'fxsmc validate-fmu PATH' checks its interface first)")
     s.add_argument("--plant-fmu", choices=KINDS,
                    help="which plant and reference FMUs of the SSP the FMU engines run: the "
                    "native FMI 2.0 ones (the SSD's default: no Python in the loop), the "
@@ -625,6 +674,22 @@ def build_parser():
     s.add_argument("--plots", metavar="DIR", help="where the PNG of each failing signal "
                    "goes (default: RESULT's folder)")
     s.set_defaults(func=cmd_validate)
+
+    s = sub.add_parser("validate-fmu", help="validate your controller FMU end to end: its "
+                       "interface, then every scenario on each engine against the golden "
+                       "traces with the tolerances of its master kind; exit 0 only if all "
+                       "pass")
+    s.add_argument("fmu", metavar="FMU", help="the controller FMU file (FMI 2.0 or 3.0 "
+                   "co-simulation, the interface of FixedTimeSMC: see the README)")
+    s.add_argument("--engines", default="fmpy,fmpy:jacobi", metavar="E[:ORDER],...",
+                   help="the engines and orders to run it on (default fmpy,fmpy:jacobi; "
+                   "also libcosim, omsimulator: Jacobi, FMI 2.0 only)")
+    s.add_argument("--scenarios", metavar="A,B", help="the scenarios (default: all, each "
+                   "with its golden trace)")
+    s.add_argument("--out", required=True, metavar="DIR", help="where each run's "
+                   "trace.csv, metrics.json, plot.png and summary.json go")
+    s.add_argument("--junit", metavar="FILE", help="also write a JUnit XML report")
+    s.set_defaults(func=cmd_validate_fmu)
 
     s = sub.add_parser("crosscheck", help="write the controller FMU's FMI cross-check "
                        "submission (fmus/2.0/cs/linux64/fxsmc/<version>/FixedTimeSMC/)")
@@ -729,8 +794,9 @@ def build_parser():
                        "(in-process engine) with its options file")
     s.add_argument("--out", required=True, metavar="DIR",
                    help="output folder (this project's are in tests/reference)")
-    s.add_argument("--every", type=int, default=10, metavar="N",
-                   help="keep every N-th control step (default 10)")
+    s.add_argument("--every", type=int, default=1, metavar="N",
+                   help="keep every N-th control step (default 1: every step, what "
+                   "'validate' needs to check every sample of a result)")
     s.set_defaults(func=cmd_golden)
     return p
 
