@@ -209,7 +209,8 @@ def cmd_validate(args):
                 f"t = {r.max_abs_dev_time:g} s")
         if tolerances:
             tol = tolerances[r.name]
-            line += f" (abs {tol.abs:g}, rel {tol.rel:g}, time {tol.time:g} s)"
+            line += f" (abs {tol.abs:g}, rel {tol.rel:g}, time {tol.time:g} s" + (
+                f", from t = {tol.start:g} s)" if tol.start else ")")
         if not r.passed:
             line += f"; {r.worst:.3g} outside the tube at t = {r.worst_time:g} s"
             line += f" -> {_tube_plot(args, r)}" if can_plot else ""

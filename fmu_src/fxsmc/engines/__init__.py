@@ -6,6 +6,8 @@ native:      the in-process loop in C, one call per run (fxsmc.engines.native), 
 fmpy:        the SSP's FMUs in our scripted fmpy master (Gauss-Seidel or Jacobi order).
 libcosim:    the SSP run by the Open Simulation Platform's libcosim (Jacobi order).
 omsimulator: the SSP run by OpenModelica's OMSimulator (its fixed-step master oms-ma).
+fmpy-ssp:    the SSP run by fmpy's own runner, fmpy.ssp.simulate_ssp (Jacobi, no initial
+             exchange).
 
 The FMU engines take the SSP (default: built_ssp(), the packaged one; in a checkout built
 on first use) and give each component the parameter values whose names it has. Each runner
@@ -46,6 +48,12 @@ def _omsimulator(values, ssp, controller_fmu, plant_fmu, progress, wire_u_applie
                            plant_fmu)
 
 
+def _fmpy_ssp(values, ssp, controller_fmu, plant_fmu, progress, wire_u_applied, **_):
+    from fxsmc.engines import fmpy_ssp
+    return fmpy_ssp.run(values, _ssp(ssp), wire_u_applied, progress, controller_fmu,
+                        plant_fmu)
+
+
 def _ssp(path):
     return path if path is not None else built_ssp()
 
@@ -78,6 +86,10 @@ ENGINES = {e.name: e for e in (
     Engine("omsimulator", "OpenModelica's OMSimulator over the SSP's FMUs, if installed",
            _omsimulator, orders=("jacobi",), fmi_versions=(2,), campaigns=False,
            tool="OMSimulator"),
+    # fmpy.ssp.simulate_ssp, called as a user calls it: Jacobi with no initial exchange;
+    # it instantiates FMI 1.0 and 2.0 FMUs only. Its trace starts at t = h (fmpy_ssp).
+    Engine("fmpy-ssp", "fmpy's own SSP runner, fmpy.ssp.simulate_ssp, over the SSP",
+           _fmpy_ssp, orders=("jacobi",), fmi_versions=(2,), prepare=_built_ssp),
 )}
 
 

@@ -169,10 +169,13 @@ def component_parameters(values, unit):
             if n in unit.vars and unit.vars[n].causality == "parameter"}
 
 
-def run(values, system, order="gauss-seidel", wire_u_applied=True, progress=None):
+def run(values, system, order="gauss-seidel", wire_u_applied=True, progress=None,
+        initial_exchange=True):
     """Run the SSP `system` (fxsmc.fmi.ssp.System) with parameter values `values` for
     values['stop'] s at steps of values['step']; returns a trace dict like the in-process
-    engine's. `order`: one of the fmpy engine's (its record in fxsmc.engines checks it)."""
+    engine's. `order`: one of the fmpy engine's (its record in fxsmc.engines checks it).
+    initial_exchange=False (Jacobi): every input is 0 at the first step, as in a master
+    that exchanges no values before it (fmpy's simulate_ssp: fxsmc.engines.fmpy_ssp)."""
     connections = [c for c in system.connections
                    if wire_u_applied or c[1] != ("controller", "u_applied")]
     units = {}
@@ -183,13 +186,14 @@ def run(values, system, order="gauss-seidel", wire_u_applied=True, progress=None
             u.call("enterInitializationMode")
             u.set_values(component_parameters(values, u))
             u.call("exitInitializationMode")
-        return _loop(units, connections, values["step"], steps(values), order, progress)
+        return _loop(units, connections, values["step"], steps(values), order, progress,
+                     initial_exchange)
     finally:
         for u in units.values():
             u.free()
 
 
-def _loop(units, connections, h, n, order, progress):
+def _loop(units, connections, h, n, order, progress, initial_exchange=True):
     names = list(GAUSS_SEIDEL_FIRST) + [u for u in units if u not in GAUSS_SEIDEL_FIRST]
     outputs = {u: [] for u in units}        # connected and traced outputs of each unit
     for (src, var), _ in connections:
@@ -211,7 +215,8 @@ def _loop(units, connections, h, n, order, progress):
         row = {c: cache[comp][i] for c, comp, i in trace if comp not in SAMPLED_AFTER_STEP}
         if jacobi:                       # everyone on the previous exchange's values
             for u, port in in_port.items():
-                port.set([cache[a][i] for a, i in sources[u]])
+                port.set([cache[a][i] for a, i in sources[u]] if k or initial_exchange
+                         else [0.0] * port.n)
         for u in names:
             if k == n and u not in SAMPLED_AFTER_STEP:
                 continue                 # the last row only needs the controller's outputs

@@ -27,7 +27,6 @@ import subprocess
 import sys
 import sysconfig
 import tempfile
-import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -105,15 +104,6 @@ def _stop_text(stop):
     return "1.0000000001" if stop == 1.0 else repr(stop)
 
 
-def _pack(folder, archive):
-    """The run folder as an .ssp archive (FMUs stored, not compressed: faster, same run)."""
-    with zipfile.ZipFile(archive, "w", zipfile.ZIP_STORED) as z:
-        for d, _, names in sorted(os.walk(folder, followlinks=True)):   # resources/: a link
-            for name in sorted(names):
-                f = Path(d) / name
-                z.write(f, f.relative_to(folder).as_posix())
-
-
 def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=None, log=None,
         plant_fmu=None):
     """The trace of one run in OMSimulator. `log`, if a list, receives its `error:` and
@@ -132,7 +122,7 @@ def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=Non
         ssp.write_run_folder(system, folder, values, wire_u_applied, controller_fmu,
                              plant_fmu)
         archive, result, log_file = tmp / "run.ssp", tmp / "result.csv", tmp / "log.txt"
-        _pack(folder, archive)
+        ssp.pack_folder(folder, archive)
         (tmp / "temp").mkdir()
         env = dict(os.environ)
         python_fmus = [c.name for c in system.components.values() if ssp.needs_python(c.fmu)]

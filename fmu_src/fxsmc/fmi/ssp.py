@@ -57,6 +57,16 @@ CONNECTIONS = [
 SSV_TYPES = {"real": "Real", "enum": "Integer", "bool": "Boolean"}
 
 
+def connected_inputs(component):
+    """The inputs of a component that a connection ends at: the only ones the SSD declares
+    as connectors. fmpy's SSP runner (simulate_ssp, FMPy issue #690) gives an input
+    connector with no connection the source of the connection it found before it: with
+    the plant's optional d_ext declared, the plant got controller.u twice. An input left
+    out keeps its start value in every tool (d_ext: 0)."""
+    ends = {b for _, b in CONNECTIONS}
+    return [s for s in COMPONENTS[component].inputs if (component, s.name) in ends]
+
+
 def ssv_name(parameter_set, component):
     """The file of one component's part of a parameter set."""
     return f"{parameter_set}.{component}.ssv"
@@ -134,7 +144,7 @@ def ssd_document(parameter_set=DEFAULT_SET, step=1e-3, stop=10.0):
             "name": comp, "type": "application/x-fmu-sharedlibrary",
             "source": f"resources/{model.fmu_file(SSD_KIND)}"})
         conns = ET.SubElement(c, "ssd:Connectors")
-        for kind, specs in (("input", model.inputs), ("output", model.outputs)):
+        for kind, specs in (("input", connected_inputs(comp)), ("output", model.outputs)):
             for sig in specs:
                 k = ET.SubElement(conns, "ssd:Connector", name=sig.name, kind=kind,
                                   description=sig.description)
@@ -217,6 +227,19 @@ def pack(path, fmus, source_dir):
     return path
 
 
+def pack_folder(folder, archive):
+    """An SSP folder (as write_run_folder writes it, resources/ a link) as an .ssp archive,
+    for the tools that import archives only (OMSimulator, fmpy's simulate_ssp); FMUs
+    stored, not compressed: faster, the same run."""
+    folder = Path(folder)
+    with zipfile.ZipFile(archive, "w", zipfile.ZIP_STORED) as z:
+        for d, _, names in sorted(os.walk(folder, followlinks=True)):
+            for name in sorted(names):
+                f = Path(d) / name
+                z.write(f, f.relative_to(folder).as_posix())
+    return archive
+
+
 def chosen_fmus(controller_fmu=None, plant_fmu=None):
     """{component: FMU file in resources/} of the components whose FMU is not the SSD's:
     the controller's of kind `controller_fmu`, the plant's and the reference's of kind
@@ -290,11 +313,16 @@ def write_run_folder(system, directory, values, wire_u_applied=True, controller_
         a.set("baseStepSize", step)
     for a in root.iter(f"{{{NS['oms']}}}FixedStepMaster"):
         a.set("stepSize", step)
-    if not wire_u_applied:
+    if not wire_u_applied:          # the connection and, as for every open input, its connector
         conns = root.find("ssd:System/ssd:Connections", NS)
         for k in list(conns):
             if (k.get("endElement"), k.get("endConnector")) == ("controller", "u_applied"):
                 conns.remove(k)
+        for c in root.iterfind("ssd:System/ssd:Elements/ssd:Component[@name='controller']/"
+                               "ssd:Connectors", NS):
+            for k in list(c):
+                if k.get("name") == "u_applied":
+                    c.remove(k)
     tree.write(directory / SSD_NAME, encoding="UTF-8", xml_declaration=True)
     return directory / SSD_NAME
 

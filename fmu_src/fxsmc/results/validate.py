@@ -69,8 +69,9 @@ def tube(t_ref, y_ref, time_tol):
 
 
 def compare(result_path, reference_path, signals=None, abs_tol=1e-6, rel_tol=1e-4,
-            time_tol=0.0):
-    """[SignalResult] for each signal; InputError on files that cannot be compared."""
+            time_tol=0.0, start=0.0):
+    """[SignalResult] for each signal, checked at the reference's times from `start` on;
+    InputError on files that cannot be compared."""
     rt, res = load(result_path)
     ft, ref = load(reference_path)
     if signals is None:
@@ -84,7 +85,7 @@ def compare(result_path, reference_path, signals=None, abs_tol=1e-6, rel_tol=1e-
             if s not in data:
                 raise InputError(f"{path}: no column {s!r}")
     t_res, t_ref = res[rt], ref[ft]
-    inside = (t_ref >= t_res[0]) & (t_ref <= t_res[-1])
+    inside = (t_ref >= max(t_res[0], start)) & (t_ref <= t_res[-1])
     if not inside.any():
         raise InputError("the result and the reference share no time range")
     out = []
@@ -108,23 +109,28 @@ class Tolerance:
     abs: float = 1e-6
     rel: float = 1e-4
     time: float = 0.0
+    start: float = 0.0    # checked from this time on (a runner's start-up transient before)
+
+
+KEYS = ("abs", "rel", "time", "start")       # a tolerances file's keys per signal
 
 
 def load_tolerances(path):
     """{signal: Tolerance} of a tolerances file (JSON: {"signals": {name: {"abs": X, "rel":
-    Y, "time": T}}, "description": text}, a missing key meaning 0); InputError if it cannot
-    be read or a value is not finite and >= 0."""
+    Y, "time": T, "start": T0}}, "description": text}, a missing key meaning 0; "start":
+    the signal is checked at the reference's times >= T0 only); InputError if it cannot be
+    read or a value is not finite and >= 0."""
     try:
         with open(path) as f:
             doc = json.load(f)
         signals = doc["signals"]
         out = {}
         for name, tol in signals.items():
-            unknown = set(tol) - {"abs", "rel", "time"}
+            unknown = set(tol) - set(KEYS)
             if unknown:
                 raise ValueError(f"signal {name!r}: unknown keys {sorted(unknown)}")
-            t = Tolerance(*(float(tol.get(k, 0.0)) for k in ("abs", "rel", "time")))
-            for k, x in zip(("abs", "rel", "time"), (t.abs, t.rel, t.time)):
+            t = Tolerance(*(float(tol.get(k, 0.0)) for k in KEYS))
+            for k, x in zip(KEYS, (t.abs, t.rel, t.time, t.start)):
                 if not (math.isfinite(x) and x >= 0):
                     raise ValueError(f"signal {name!r}: {k} = {x!r}: must be finite and >= 0")
             out[name] = t
@@ -145,7 +151,7 @@ def compare_each(result_path, reference_path, tolerances, signals=None):
     out = []
     for s in signals:
         t = tolerances[s]
-        out += compare(result_path, reference_path, [s], t.abs, t.rel, t.time)
+        out += compare(result_path, reference_path, [s], t.abs, t.rel, t.time, t.start)
     return out
 
 

@@ -1,0 +1,91 @@
+"""The SSP run by fmpy's own SSP runner, `fmpy.ssp.simulation.simulate_ssp` (FMPy 0.3.x),
+called as a user calls it: the first thing a scripted-fmpy user tries on an .ssp.
+
+What that runner reads and what it ignores (FMPy 0.3.32, read and measured):
+- It reads the SSD's components and, per component, its connectors and connections. An
+  input connector that no connection ends at is given the source of the connection found
+  before it (FMPy issue #690): our SSD therefore declares a connector only for an input
+  that is connected (fxsmc.fmi.ssp), and the plant's optional `d_ext` keeps its start 0.
+- It ignores the SSD's ParameterBindings and DefaultExperiment: it applies only the
+  `parameter_set` passed to it (an fmpy.ssp.ssd.ParameterSet whose parameter names are
+  `<component>.<variable>`), runs stop_time = 1 s unless told, at stop_time / 100 unless
+  told. Its setter takes Integers with int() and Booleans as `value != 0.0`, so the text
+  "false" that read_ssv returns would switch a Boolean on: `parameter_set` turns each SSV
+  value into its Python type (Booleans as bools, choices as ints).
+- Step order: Jacobi. Each component in the SSD's order (reference, controller, plant)
+  takes its inputs from the connectors, steps and writes its outputs to its connectors;
+  the connections are applied after all have stepped. There is no initial exchange: every
+  connector starts at 0.0, so at t = 0 the controller samples q = qd = q_ref = f = 0
+  and the plant integrates u = 0 over the first step (the controller's first u reaches it
+  at t = 2h, one step later than in our Jacobi master). Its clock sums steps.
+- Each row of its result is stamped with the start t_k of a step and holds the outputs
+  after that step: the plant's and the reference's at t_{k+1}, the controller's of its step
+  at t_k. The trace here puts each at its own time, t_1 .. t_n: the runner reports no
+  sample of the plant or the reference at t_0.
+"""
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from fxsmc.engines.trace import COLUMNS, Diverged, FmuError, SAMPLED_AFTER_STEP, steps, TRACE
+from fxsmc.fmi import ssp
+
+# The Python type of each SSV type, as simulate_ssp's setter needs it (see above).
+SSV_TYPES = {"Real": float, "Integer": int, "Boolean": lambda text: text == "true"}
+
+
+def parameter_set(ssp_file, name, components=tuple(ssp.COMPONENTS)):
+    """The fmpy ParameterSet of our parameter set `name` in the .ssp `ssp_file`, as
+    simulate_ssp takes it: each component's SSV read with fmpy's read_ssv, every name
+    prefixed with its component, every value of its own Python type."""
+    from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssv
+    params = []
+    for comp in components:
+        for p in read_ssv(str(ssp_file), resource=ssp.ssv_name(name, comp)).parameters:
+            params.append(Parameter(name=f"{comp}.{p.name}", type=p.type,
+                                    value=SSV_TYPES[p.type](p.value)))
+    return ParameterSet(name=name, parameters=params)
+
+
+def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=None,
+        plant_fmu=None):
+    """The trace of one run of `values` by simulate_ssp: the SSP as ssp.write_run_folder
+    writes it for these values (their SSVs, the FMUs chosen), packed as an .ssp, its set
+    passed as `parameter_set`, stop time and step given as a user gives them."""
+    from fmpy.fmi1 import FMICallException
+    from fmpy.ssp.simulation import simulate_ssp
+    system = ssp.load(ssp_path)
+    h, n = values["step"], steps(values)
+    with tempfile.TemporaryDirectory(prefix="fxsmc-fmpy-ssp-") as tmp:
+        folder, archive = Path(tmp) / "ssp", Path(tmp) / "run.ssp"
+        folder.mkdir()
+        ssp.write_run_folder(system, folder, values, wire_u_applied, controller_fmu,
+                             plant_fmu)
+        ssp.pack_folder(folder, archive)
+        if progress is not None:
+            progress(0, n)
+        try:
+            result = simulate_ssp(str(archive), stop_time=n * h, step_size=h,
+                                  parameter_set=parameter_set(archive, ssp.RUN_SET))
+        except FMICallException as exc:
+            raise FmuError(f"fmpy.ssp.simulate_ssp: {exc}") from None
+    if progress is not None:
+        progress(n, n)
+    return trace(result, h, n)
+
+
+def trace(result, h, n):
+    """Our trace (COLUMNS) of simulate_ssp's result: row k's controller outputs at t_k, its
+    plant and reference outputs at t_{k+1} (see above); t_1 .. t_n, or as far as it ran."""
+    stamps = result["time"]
+    if len(stamps) < 2 or np.max(np.abs(stamps - h * np.arange(len(stamps)))) > 1e-6 * h:
+        raise FmuError(f"simulate_ssp's rows are not at k*h (h = {h!r})")
+    last = min(len(stamps) - 1, n)
+    out = {"time": h * np.arange(1, last + 1)}
+    for column, (comp, var) in TRACE.items():
+        y = result[f"{comp}.{var}"].astype(float)
+        out[column] = y[1:last + 1] if comp in SAMPLED_AFTER_STEP else y[:last]
+    if not np.all(np.abs(out["q"]) < 1e12) or not np.all(np.isfinite(out["qd"])):
+        raise Diverged("the closed loop diverged")
+    return {c: out[c] for c in COLUMNS}
