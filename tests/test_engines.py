@@ -18,7 +18,7 @@ from fxsmc.engines.trace import COLUMNS
 from fxsmc.models import FMI_VERSION, KINDS
 from test_native_plant import assert_same_trace
 
-FMU_ENGINES = "(--engine fmpy, libcosim or omsimulator)"
+FMU_ENGINES = "(--engine fmpy, libcosim, omsimulator or fmpy-ssp)"
 # (engine, request) -> the line its record refuses it with
 REFUSED = [
     ("inprocess", dict(order="jacobi"), f"--order jacobi needs an FMU engine {FMU_ENGINES}"),
@@ -74,7 +74,7 @@ def test_check_accepts_exactly_what_the_record_declares(name):
 
 def test_an_unknown_engine_is_one_engine_error():
     with pytest.raises(EngineError, match=r"unknown engine 'nope' \(one of: inprocess, "
-                                          r"native, fmpy, libcosim, omsimulator\)"):
+                                          r"native, fmpy, libcosim, omsimulator, fmpy-ssp\)"):
         engines.get("nope")
     with pytest.raises(EngineError, match="unknown engine 'nope'"):
         engines.run({}, "nope")

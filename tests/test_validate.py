@@ -97,9 +97,27 @@ def test_per_signal_tolerances_file(tmp_path, capsys):
                  "--signals", "a"]) == 0
 
 
+def test_a_signal_is_checked_from_its_start(tmp_path, capsys):
+    """"start": the reference's times before it are not checked (a runner's start-up
+    transient); a deviation at or after it still fails."""
+    t = np.linspace(0, 2, 201)
+    ref = write(tmp_path / "ref.csv", t, a=np.sin(t))
+    res = write(tmp_path / "res.csv", t, a=np.sin(t) + np.where(t < 0.5, 0.1, 0.0))
+    tol = tmp_path / "tol.json"
+    tol.write_text('{"signals": {"a": {"abs": 1e-6, "start": 0.5}}}')
+    assert main(["validate", str(res), "--reference", str(ref), "--tolerances",
+                 str(tol)]) == 0
+    assert "from t = 0.5 s)" in capsys.readouterr().out
+    tol.write_text('{"signals": {"a": {"abs": 1e-6, "start": 0.48}}}')
+    assert main(["validate", str(res), "--reference", str(ref), "--tolerances", str(tol),
+                 "--plots", str(tmp_path / "p")]) == 1
+    assert "0.1 outside the tube at t = 0.48 s" in capsys.readouterr().out
+
+
 @pytest.mark.parametrize("text,message", [
     ("{", "not a tolerances file"),
     ('{"signals": {"a": {"abs": -1}}}', "abs = -1.0: must be finite and >= 0"),
+    ('{"signals": {"a": {"start": -1}}}', "start = -1.0: must be finite and >= 0"),
     ('{"signals": {"a": {"abstol": 1}}}', "unknown keys ['abstol']"),
     ('{"signals": {}}', "no signal"),
 ])

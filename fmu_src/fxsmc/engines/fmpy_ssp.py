@@ -17,7 +17,8 @@ What that runner reads and what it ignores (FMPy 0.3.32, read and measured):
   the connections are applied after all have stepped. There is no initial exchange: every
   connector starts at 0.0, so at t = 0 the controller samples q = qd = q_ref = f = 0
   and the plant integrates u = 0 over the first step (the controller's first u reaches it
-  at t = 2h, one step later than in our Jacobi master). Its clock sums steps.
+  at t = 2h, one step later than in our Jacobi master). Its clock sums steps and it steps
+  while that sum is below stop_time.
 - Each row of its result is stamped with the start t_k of a step and holds the outputs
   after that step: the plant's and the reference's at t_{k+1}, the controller's of its step
   at t_k. The trace here puts each at its own time, t_1 .. t_n: the runner reports no
@@ -66,7 +67,10 @@ def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=Non
         if progress is not None:
             progress(0, n)
         try:
-            result = simulate_ssp(str(archive), stop_time=n * h, step_size=h,
+            # Half a step past the stop: its clock sums steps (10 s at 1 ms ends at
+            # 9.999999999999897 and runs 10001 steps, 1 s ends at 1.0000000000000007 and
+            # runs 1000), so this runs n + 1 whatever the rounding: t_n's controller row.
+            result = simulate_ssp(str(archive), stop_time=(n + 0.5) * h, step_size=h,
                                   parameter_set=parameter_set(archive, ssp.RUN_SET))
         except FMICallException as exc:
             raise FmuError(f"fmpy.ssp.simulate_ssp: {exc}") from None
