@@ -15,7 +15,7 @@ fxsmc build --out "$work/out" > /dev/null
 for f in "$work"/out/*.fmu; do fmpy validate "$f"; done
 
 # 2. Unpack the SSP: the engines read the folder, so an FMU can be swapped in here.
-rm -rf "$work/ssp" && mkdir -p "$work/ssp"
+rm -rf "$work/ssp" "$work/junit" && mkdir -p "$work/ssp" "$work/junit"   # junit/: a JUnit report per run
 python -m zipfile -e "$work/out/ClosedLoop.ssp" "$work/ssp"
 
 # OMSimulator, if this machine has it (required under CI=true).
@@ -32,7 +32,7 @@ for set in $sets; do
   # 3. Gauss-Seidel (our fmpy master): the golden trace to rounding.
   fxsmc simulate --ssp "$work/ssp" --parameter-set "$set" --engine fmpy --out "$work/fmpy/$set"
   fxsmc validate "$work/fmpy/$set/trace.csv" --reference "$refs/$set.csv" \
-    --tolerances "$refs/tolerances-gauss-seidel.json"
+    --tolerances "$refs/tolerances-gauss-seidel.json" --junit "$work/junit/fmpy-$set.xml"
 
   # 4. Jacobi (libcosim, OMSimulator): u acts one step later; the one-step delay's
   #    tolerances, per signal, in one file.
@@ -42,11 +42,19 @@ for set in $sets; do
     fxsmc simulate --ssp "$work/ssp" --parameter-set "$set" --engine "$engine" \
       --out "$work/$engine/$set"
     fxsmc validate "$work/$engine/$set/trace.csv" --reference "$refs/$set.csv" \
-      --tolerances "$refs/tolerances-jacobi.json"
+      --tolerances "$refs/tolerances-jacobi.json" --junit "$work/junit/$engine-$set.xml"
   done
+
+  # 5. fmpy's own SSP runner (fmpy.ssp.simulate_ssp): Jacobi with no initial exchange; the
+  #    Jacobi tolerances once its start-up transient has died out.
+  fxsmc simulate --ssp "$work/ssp" --parameter-set "$set" --engine fmpy-ssp \
+    --out "$work/fmpy-ssp/$set"
+  fxsmc validate "$work/fmpy-ssp/$set/trace.csv" --reference "$refs/$set.csv" \
+    --tolerances "$refs/tolerances-no-initial-exchange.json" \
+    --junit "$work/junit/fmpy-ssp-$set.xml"
 done
 
-# 5. The FMI cross-check submission, checked by fmpy's checker.
+# 6. The FMI cross-check submission, checked by fmpy's checker.
 fxsmc crosscheck --out "$work/crosscheck" > /dev/null
 python -m fmpy.cross_check.validate_vendor_repo "$work/crosscheck"
 echo "validate.sh: all checks passed"

@@ -215,6 +215,10 @@ def cmd_validate(args):
             line += f"; {r.worst:.3g} outside the tube at t = {r.worst_time:g} s"
             line += f" -> {_tube_plot(args, r)}" if can_plot else ""
         print(line)
+    if args.junit:
+        from fxsmc.results import junit
+        junit.write(args.junit, [junit.suite(rows, args.result, args.reference,
+                                             tolerances or t, args.tolerances)])
     failed = [r.name for r in rows if not r.passed]
     # Not "N passed, N failed": a CI reading closing lines must not take it for a test run.
     print(f"signals: {len(rows) - len(failed)} within tolerance, {len(failed)} outside")
@@ -511,6 +515,8 @@ def build_parser():
                    "above; compares the signals it names (or --signals)")
     s.add_argument("--plots", metavar="DIR", help="where the PNG of each failing signal "
                    "goes (default: RESULT's folder)")
+    s.add_argument("--junit", metavar="FILE", help="also write the verdicts as a JUnit XML "
+                   "report (one test case per signal) for a CI's test-result view")
     s.set_defaults(func=cmd_validate)
 
     s = sub.add_parser("crosscheck", help="write the controller FMU's FMI cross-check "
