@@ -79,9 +79,11 @@ def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=Non
     return trace(result, h, n)
 
 
-def trace(result, h, n):
-    """Our trace (COLUMNS) of simulate_ssp's result: row k's controller outputs at t_k, its
-    plant and reference outputs at t_{k+1} (see above); t_1 .. t_n, or as far as it ran."""
+def trace(result, h, n, at_start=SAMPLED_AFTER_STEP):
+    """Our trace (COLUMNS) of a result whose row k is stamped t_k and holds the outputs after
+    the step from t_k (simulate_ssp's, CoFMuPy's): the controller's (and those of the other
+    components in `at_start`) at t_k, the rest at t_{k+1} (see above); t_1 .. t_n, or as
+    far as it ran."""
     stamps = result["time"]
     if len(stamps) < 2 or np.max(np.abs(stamps - h * np.arange(len(stamps)))) > 1e-6 * h:
         raise FmuError(f"simulate_ssp's rows are not at k*h (h = {h!r})")
@@ -89,7 +91,7 @@ def trace(result, h, n):
     out = {"time": h * np.arange(1, last + 1)}
     for column, (comp, var) in TRACE.items():
         y = result[f"{comp}.{var}"].astype(float)
-        out[column] = y[1:last + 1] if comp in SAMPLED_AFTER_STEP else y[:last]
+        out[column] = y[1:last + 1] if comp in at_start else y[:last]
     if not np.all(np.abs(out["q"]) < 1e12) or not np.all(np.isfinite(out["qd"])):
         raise Diverged("the closed loop diverged")
     return {c: out[c] for c in COLUMNS}

@@ -1,0 +1,98 @@
+"""The paper's closed loop in CoFMuPy (PyPI `cofmupy` 1.0), from our SSP's FMUs and one of
+its parameter sets. CoFMuPy reads no SSP: this script writes the JSON configuration it
+takes (docs/using-in-your-tool.md shows the one of example1-case1), runs it with
+CoFMuPy's Coordinator and writes the results as a CSV.
+
+Run it in the Python that has CoFMuPy (it needs nothing of fxsmc, only CoFMuPy and the
+fmpy it brings):
+
+    python cofmupy_closed_loop.py ClosedLoop.ssp example1-case2 OUT_DIR
+
+OUT_DIR/config.json is the configuration, OUT_DIR/results.csv CoFMuPy's results (one row
+per step, stamped with the step's start, each output after that step). What CoFMuPy
+cannot be told, and so what this configuration leaves out:
+
+- Every value of "initialization" is set with fmi2SetReal: our FMUs refuse that for an
+  Integer (`controller`, `disturbance`, `reference`) or a Boolean (`observer`), so only the
+  set's Real parameters are configured; the choices keep the FMUs' defaults (proposed
+  law, Example 1's disturbance, sine reference, observer on). A set choosing another
+  (example2-li, example2-liu) is refused here, with the reason.
+- plant.d_ext, connected to nothing, keeps its start value 0.
+- The reference is shifted back by one step (see `config`; --no-reference-shift leaves
+  it as the set has it).
+"""
+import json
+import sys
+import zipfile
+from pathlib import Path
+
+from fmpy.ssp.ssd import read_ssv
+
+COMPONENTS = ("reference", "controller", "plant")
+FMUS = {"reference": "Reference-native.fmu", "controller": "FixedTimeSMC-native.fmu",
+        "plant": "Manipulator-native.fmu"}
+# The loop's connections (the SSP's): (source FMU, output) -> (target FMU, input).
+CONNECTIONS = [
+    (("reference", "q_ref"), ("controller", "q_ref")),
+    (("reference", "qd_ref"), ("controller", "qd_ref")),
+    (("reference", "qdd_ref"), ("controller", "qdd_ref")),
+    (("plant", "q"), ("controller", "q")),
+    (("plant", "qd"), ("controller", "qd")),
+    (("plant", "f_nominal"), ("controller", "f")),
+    (("plant", "u_applied"), ("controller", "u_applied")),
+    (("controller", "u"), ("plant", "u")),
+]
+# The set's defaults of the FMUs: a set choosing anything else cannot run in CoFMuPy.
+DEFAULT_CHOICES = {"controller": "1", "disturbance": "4", "reference": "1",
+                   "observer": "true"}
+
+
+def config(ssp_file, parameter_set, fmu_dir, step=1e-3, shift_reference=True):
+    """CoFMuPy's configuration (a dict, as its JSON) of our loop with `parameter_set`.
+
+    shift_reference: CoFMuPy steps the reference (a component of its own in its graph)
+    before the controller and plant and hands its outputs on at once, so the controller
+    would sample q_r(t_k + h) beside q(t_k); ref_phase is moved back by ref_frequency * h
+    so that the reference's output at the end of its step is q_r(t_k)."""
+    fmus = []
+    for comp in COMPONENTS:
+        values = {}
+        for p in read_ssv(str(ssp_file), resource=f"{parameter_set}.{comp}.ssv").parameters:
+            if p.type == "Real":
+                values[p.name] = float(p.value)
+            elif p.value != DEFAULT_CHOICES[p.name]:
+                sys.exit(f"{parameter_set}: {comp}.{p.name} = {p.value} ({p.type}) cannot "
+                         "be set in CoFMuPy (it sets every value with fmi2SetReal)")
+        if comp == "reference" and shift_reference:
+            values["ref_phase"] -= values["ref_frequency"] * step
+        fmus.append({"id": comp, "path": str(Path(fmu_dir) / FMUS[comp]),
+                     "initialization": values})
+    return {"fmus": fmus,
+            "connections": [{"source": {"type": "fmu", "id": a, "variable": av},
+                             "target": [{"type": "fmu", "id": b, "variable": bv}]}
+                            for (a, av), (b, bv) in CONNECTIONS],
+            "cosim_method": "jacobi", "iterative": False}
+
+
+def main(ssp_file, parameter_set, out, step=1e-3, stop=10.0, shift_reference=True):
+    from cofmupy import Coordinator
+    out = Path(out)
+    fmu_dir = out / "fmus"
+    fmu_dir.mkdir(parents=True, exist_ok=True)
+    with zipfile.ZipFile(ssp_file) as z:            # the SSP's FMUs, as files
+        for f in FMUS.values():
+            (fmu_dir / f).write_bytes(z.read(f"resources/{f}"))
+    (out / "config.json").write_text(json.dumps(
+        config(ssp_file, parameter_set, fmu_dir, step, shift_reference), indent=2))
+    coordinator = Coordinator()
+    coordinator.start(str(out / "config.json"))
+    for _ in range(round(stop / step) + 1):          # one step more: the controller at stop
+        coordinator.do_step(step)
+    coordinator.save_results(str(out / "results.csv"))
+
+
+if __name__ == "__main__":
+    args = [a for a in sys.argv[1:] if a != "--no-reference-shift"]
+    if len(args) != 3:
+        sys.exit(__doc__)
+    main(*args, shift_reference="--no-reference-shift" not in sys.argv)
