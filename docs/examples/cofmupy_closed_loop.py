@@ -77,7 +77,7 @@ def config(ssp_file, parameter_set, fmu_dir, step=1e-3, shift_reference=True):
 def main(ssp_file, parameter_set, out, step=1e-3, stop=10.0, shift_reference=True):
     from cofmupy import Coordinator
     out = Path(out)
-    fmu_dir = out / "fmus"
+    fmu_dir = (out / "fmus").resolve()
     fmu_dir.mkdir(parents=True, exist_ok=True)
     with zipfile.ZipFile(ssp_file) as z:            # the SSP's FMUs, as files
         for f in FMUS.values():
