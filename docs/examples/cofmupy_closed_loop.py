@@ -26,25 +26,20 @@ import sys
 import zipfile
 from pathlib import Path
 
-from fmpy.ssp.ssd import read_ssv
+from fmpy.ssp.ssd import read_ssd, read_ssv
 
-COMPONENTS = ("reference", "controller", "plant")
-FMUS = {"reference": "Reference-native.fmu", "controller": "FixedTimeSMC-native.fmu",
-        "plant": "Manipulator-native.fmu"}
-# The loop's connections (the SSP's): (source FMU, output) -> (target FMU, input).
-CONNECTIONS = [
-    (("reference", "q_ref"), ("controller", "q_ref")),
-    (("reference", "qd_ref"), ("controller", "qd_ref")),
-    (("reference", "qdd_ref"), ("controller", "qdd_ref")),
-    (("plant", "q"), ("controller", "q")),
-    (("plant", "qd"), ("controller", "qd")),
-    (("plant", "f_nominal"), ("controller", "f")),
-    (("plant", "u_applied"), ("controller", "u_applied")),
-    (("controller", "u"), ("plant", "u")),
-]
 # The set's defaults of the FMUs: a set choosing anything else cannot run in CoFMuPy.
 DEFAULT_CHOICES = {"controller": "1", "disturbance": "4", "reference": "1",
                    "observer": "true"}
+
+
+def loop(ssp_file):
+    """({component: FMU file in the SSP}, [((from, output), (to, input))]) of the SSD, read
+    with the fmpy that CoFMuPy brings."""
+    system = read_ssd(str(ssp_file)).system
+    fmus = {c.name: c.source for c in system.elements}
+    return fmus, [((k.startElement, k.startConnector), (k.endElement, k.endConnector))
+                  for k in system.connections]
 
 
 def config(ssp_file, parameter_set, fmu_dir, step=1e-3, shift_reference=True):
@@ -54,8 +49,9 @@ def config(ssp_file, parameter_set, fmu_dir, step=1e-3, shift_reference=True):
     before the controller and plant and hands its outputs on at once, so the controller
     would sample q_r(t_k + h) beside q(t_k); ref_phase is moved back by ref_frequency * h
     so that the reference's output at the end of its step is q_r(t_k)."""
+    sources, connections = loop(ssp_file)
     fmus = []
-    for comp in COMPONENTS:
+    for comp in sources:
         values = {}
         for p in read_ssv(str(ssp_file), resource=f"{parameter_set}.{comp}.ssv").parameters:
             if p.type == "Real":
@@ -65,12 +61,12 @@ def config(ssp_file, parameter_set, fmu_dir, step=1e-3, shift_reference=True):
                          "be set in CoFMuPy (it sets every value with fmi2SetReal)")
         if comp == "reference" and shift_reference:
             values["ref_phase"] -= values["ref_frequency"] * step
-        fmus.append({"id": comp, "path": str(Path(fmu_dir) / FMUS[comp]),
+        fmus.append({"id": comp, "path": str(Path(fmu_dir) / Path(sources[comp]).name),
                      "initialization": values})
     return {"fmus": fmus,
             "connections": [{"source": {"type": "fmu", "id": a, "variable": av},
                              "target": [{"type": "fmu", "id": b, "variable": bv}]}
-                            for (a, av), (b, bv) in CONNECTIONS],
+                            for (a, av), (b, bv) in connections],
             "cosim_method": "jacobi", "iterative": False}
 
 
@@ -79,9 +75,9 @@ def main(ssp_file, parameter_set, out, step=1e-3, stop=10.0, shift_reference=Tru
     out = Path(out)
     fmu_dir = (out / "fmus").resolve()
     fmu_dir.mkdir(parents=True, exist_ok=True)
-    with zipfile.ZipFile(ssp_file) as z:            # the SSP's FMUs, as files
-        for f in FMUS.values():
-            (fmu_dir / f).write_bytes(z.read(f"resources/{f}"))
+    with zipfile.ZipFile(ssp_file) as z:            # the SSD's FMUs, as files
+        for source in loop(ssp_file)[0].values():
+            (fmu_dir / Path(source).name).write_bytes(z.read(source))
     (out / "config.json").write_text(json.dumps(
         config(ssp_file, parameter_set, fmu_dir, step, shift_reference), indent=2))
     coordinator = Coordinator()
