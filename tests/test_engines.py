@@ -140,9 +140,16 @@ VALUES = scenarios.values("example1-case1", stop=0.05)
 
 @pytest.fixture(scope="module")
 def reference(fmus):
-    """The in-process trace, and our fmpy master's in Jacobi order over the SSD's FMUs."""
+    """The in-process trace, our fmpy master's in Jacobi order over the SSD's FMUs, and the
+    same with every input 0 at the first step (from t = h: a runner without initial
+    exchange, fxsmc.engines.fmpy_ssp)."""
+    from fxsmc.engines import fmpy_master
+    from fxsmc.fmi import ssp
+    cold = fmpy_master.run(VALUES, ssp.load(fmus["ClosedLoop"]), "jacobi",
+                           initial_exchange=False)
     return inprocess.run(VALUES), engines.run(VALUES, "fmpy", order="jacobi",
-                                              ssp=fmus["ClosedLoop"])
+                                              ssp=fmus["ClosedLoop"]), \
+        {c: x[1:] for c, x in cold.items()}
 
 
 @pytest.mark.parametrize("name, order, kind", ACCEPTED)
@@ -150,9 +157,14 @@ def test_every_accepted_request_runs_and_equals_the_inprocess_trace(fmus, refere
                                                                     order, kind):
     if name == "omsimulator":
         require_tool("OMSimulator", find=omsimulator.find)
-    gauss_seidel, jacobi = reference
+    gauss_seidel, jacobi, cold = reference
     trace = engines.run(VALUES, name, order=order, ssp=fmus["ClosedLoop"],
                         controller_fmu=kind, plant_fmu=kind)
+    if not engines.get(name).initial_exchange:          # test_fmpy_ssp: to 2.9e-12
+        assert len(trace["time"]) == 50
+        for c in COLUMNS:
+            np.testing.assert_allclose(trace[c], cold[c], rtol=1e-9, atol=1e-9, err_msg=c)
+        return
     assert len(trace["time"]) == 51
     if not engines.get(name).runs_fmus:                 # test_native_plant: bit for bit
         assert_same_trace(trace, gauss_seidel)

@@ -87,11 +87,12 @@ ENGINES = {e.name: e for e in (
            _omsimulator, orders=("jacobi",), fmi_versions=(2,), campaigns=False,
            tool="OMSimulator"),
     # fmpy.ssp.simulate_ssp, called as a user calls it: Jacobi with no initial exchange;
-    # it instantiates FMI 1.0 and 2.0 FMUs only. Its trace starts at t = h (fmpy_ssp). It
+    # it instantiates FMI 1.0 and 2.0 FMUs only. It
     # unpacks the whole SSP per run and leaves it behind when an FMU fails: not for
     # campaigns.
     Engine("fmpy-ssp", "fmpy's own SSP runner, fmpy.ssp.simulate_ssp, over the SSP",
-           _fmpy_ssp, orders=("jacobi",), fmi_versions=(2,), campaigns=False),
+           _fmpy_ssp, orders=("jacobi",), fmi_versions=(2,), campaigns=False,
+           initial_exchange=False),
 )}
 
 

@@ -37,6 +37,8 @@ class Engine:
     module: str = ""            # the optional Python module it needs (fxsmc.extras.EXTRA)
     tool: str = ""              # the program it needs installed (the engine finds it)
     same_trace_as: str = ""     # an engine whose trace this one's equals bit for bit
+    initial_exchange: bool = True   # False: every input is 0 at its first step, and its
+                                # trace starts at t = h (fmpy's simulate_ssp)
     prepare: Callable = None    # (log) -> run's keywords a campaign builds once for its runs
 
     @property
