@@ -53,7 +53,8 @@ def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=Non
         plant_fmu=None):
     """The trace of one run of `values` by simulate_ssp: the SSP as ssp.write_run_folder
     writes it for these values (their SSVs, the FMUs chosen), packed as an .ssp, its set
-    passed as `parameter_set`, stop time and step given as a user gives them."""
+    passed as `parameter_set`, the step as a user gives it, the stop half a step further
+    (below)."""
     from fmpy.fmi1 import FMICallException
     from fmpy.ssp.simulation import simulate_ssp
     system = ssp.load(ssp_path)
@@ -86,7 +87,7 @@ def trace(result, h, n, at_start=SAMPLED_AFTER_STEP):
     far as it ran."""
     stamps = result["time"]
     if len(stamps) < 2 or np.max(np.abs(stamps - h * np.arange(len(stamps)))) > 1e-6 * h:
-        raise FmuError(f"simulate_ssp's rows are not at k*h (h = {h!r})")
+        raise FmuError(f"the runner's rows are not at k*h (h = {h!r})")
     last = min(len(stamps) - 1, n)
     out = {"time": h * np.arange(1, last + 1)}
     for column, (comp, var) in TRACE.items():
