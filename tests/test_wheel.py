@@ -26,7 +26,9 @@ WHEEL = "fxsmc-0.1.0-py3-none-any.whl"
 GOLDEN = REF / "example1-case1.csv"
 # engine -> its default order, whose tolerance file it is checked with (the Jacobi
 # engines' trace lags by one step)
-ENGINES = {e.name: e.default_order for e in engines.ENGINES.values()}
+# engine -> the tolerances file of its kind of master (tests/reference/tolerances-*.json)
+ENGINES = {e.name: e.default_order if e.initial_exchange else "no-initial-exchange"
+           for e in engines.ENGINES.values()}
 # binaries/ folders each kind of FMU carries (pythonfmu ships its own linux64 and win64)
 FOLDERS = {"native": ("linux64", "win64"),
            "fmi3": ("x86_64-linux", "x86_64-windows", "aarch64-linux"),
