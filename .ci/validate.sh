@@ -7,6 +7,7 @@
 set -euo pipefail
 work=${1:-build/ci}
 fmu=${2:-}
+rm -rf "$work/junit" && mkdir -p "$work/junit"      # a JUnit report per controller FMU
 
 # OMSimulator, if this machine has it (required under CI=true).
 jacobi=libcosim
@@ -19,11 +20,12 @@ else
   echo "validate.sh: OMSimulator not found, its runs are skipped"
 fi
 
-# Every engine that runs FMUs of the FMU's FMI version: libcosim and OMSimulator run FMI 2.0.
+# Every engine that runs FMUs of the FMU's FMI version: libcosim, OMSimulator and fmpy's own
+# SSP runner (fmpy-ssp: no initial exchange, its own tolerances file) run FMI 2.0.
 engines_for() {
   case $(python -c "import sys; from fxsmc.fmi import interface; print(interface.fmi_version(sys.argv[1]))" "$1") in
     3) echo "fmpy,fmpy:jacobi" ;;
-    *) echo "fmpy,fmpy:jacobi,$jacobi" ;;
+    *) echo "fmpy,fmpy:jacobi,$jacobi,fmpy-ssp" ;;
   esac
 }
 
@@ -41,7 +43,7 @@ fi
 for f in "${fmus[@]}"; do
   [ -n "$fmu" ] && fmpy validate "$f"
   fxsmc validate-fmu "$f" --engines "$(engines_for "$f")" \
-    --out "$work/validate/$(basename "$f" .fmu)"
+    --out "$work/validate/$(basename "$f" .fmu)" --junit "$work/junit/$(basename "$f" .fmu).xml"
 done
 
 # 4. Our two-link arm (docs/two-link-arm.md): every set, Gauss-Seidel and Jacobi orders.

@@ -174,10 +174,13 @@ def component_parameters(values, unit):
     return systems.component_values(values, unit.name, names)
 
 
-def run(values, system, order="gauss-seidel", wire_u_applied=True, progress=None):
+def run(values, system, order="gauss-seidel", wire_u_applied=True, progress=None,
+        initial_exchange=True):
     """Run the SSP `system` (fxsmc.fmi.ssp.System) with parameter values `values` for
     values['stop'] s at steps of values['step']; returns a trace dict like the in-process
-    engine's. `order`: one of the fmpy engine's (its record in fxsmc.engines checks it)."""
+    engine's. `order`: one of the fmpy engine's (its record in fxsmc.engines checks it).
+    initial_exchange=False (Jacobi): every input is 0 at the first step, as in a master
+    that exchanges no values before it (fmpy's simulate_ssp: fxsmc.engines.fmpy_ssp)."""
     connections = [c for c in system.connections
                    if wire_u_applied or not is_u_applied(*c, system.spec)]
     units = {}
@@ -189,7 +192,7 @@ def run(values, system, order="gauss-seidel", wire_u_applied=True, progress=None
             u.set_values(component_parameters(values, u))
             u.call("exitInitializationMode")
         return _loop(units, connections, values["step"], steps(values), order, progress,
-                     system.spec)
+                     system.spec, initial_exchange)
     finally:
         for u in units.values():
             u.free()
@@ -202,7 +205,8 @@ def _feedthrough(spec, component):
     return {i for inputs in deps.values() for i in inputs}
 
 
-def _loop(units, connections, h, n, order, progress, spec=systems.CLOSED_LOOP):
+def _loop(units, connections, h, n, order, progress, spec=systems.CLOSED_LOOP,
+          initial_exchange=True):
     first = spec.gauss_seidel_first
     names = list(first) + [u for u in units if u not in first]
     after = spec.sampled_after_step
@@ -233,7 +237,8 @@ def _loop(units, connections, h, n, order, progress, spec=systems.CLOSED_LOOP):
         row = {c: cache[comp][i] for c, comp, i in trace if comp not in after}
         if jacobi:                       # everyone on the previous exchange's values
             for u, port in in_port.items():
-                port.set([cache[a][i] for a, i in sources[u]])
+                port.set([cache[a][i] for a, i in sources[u]] if k or initial_exchange
+                         else [0.0] * port.n)
         for u in names:
             if k == n and u not in after:
                 continue                 # the last row only needs the controller's outputs

@@ -55,6 +55,16 @@ CONNECTIONS = list(CLOSED_LOOP.connections)
 SSV_TYPES = {"real": "Real", "enum": "Integer", "bool": "Boolean"}
 
 
+def connected_inputs(component, spec=CLOSED_LOOP):
+    """The inputs of a component that a connection ends at: the only ones the SSD declares
+    as connectors. fmpy's SSP runner (simulate_ssp, FMPy issue #690) gives an input
+    connector with no connection the source of the connection it found before it: with
+    the plant's optional d_ext declared, the plant got controller.u twice. An input left
+    out keeps its start value in every tool (d_ext: 0)."""
+    ends = {b for _, b in spec.connections}
+    return [s for s in spec.components[component].inputs if (component, s.name) in ends]
+
+
 def ssv_name(parameter_set, component):
     """The file of one component's part of a parameter set."""
     return f"{parameter_set}.{component}.ssv"
@@ -136,7 +146,7 @@ def ssd_document(parameter_set=None, step=1e-3, stop=10.0, spec=CLOSED_LOOP):
             "name": comp, "type": "application/x-fmu-sharedlibrary",
             "source": f"resources/{model.fmu_file(SSD_KIND)}"})
         conns = ET.SubElement(c, "ssd:Connectors")
-        for kind, specs in (("input", model.inputs), ("output", model.outputs)):
+        for kind, specs in (("input", connected_inputs(comp, spec)), ("output", model.outputs)):
             for sig in specs:
                 unit = spec.connector_units.get((comp, sig.name), sig.unit)
                 text = sig.description if unit == sig.unit else (
@@ -224,6 +234,19 @@ def pack(path, fmus, source_dir, spec=CLOSED_LOOP):
             z.writestr(archive.entry(f"resources/{fmu}"),
                        Path(fmus[Path(fmu).stem]).read_bytes())
     return path
+
+
+def pack_folder(folder, archive):
+    """An SSP folder (as write_run_folder writes it, resources/ a link) as an .ssp archive,
+    for the tools that import archives only (OMSimulator, fmpy's simulate_ssp); FMUs
+    stored, not compressed: faster, the same run."""
+    folder = Path(folder)
+    with zipfile.ZipFile(archive, "w", zipfile.ZIP_STORED) as z:
+        for d, _, names in sorted(os.walk(folder, followlinks=True)):
+            for name in sorted(names):
+                f = Path(d) / name
+                z.write(f, f.relative_to(folder).as_posix())
+    return archive
 
 
 def chosen_fmus(controller_fmu=None, plant_fmu=None, spec=CLOSED_LOOP):
@@ -314,12 +337,19 @@ def write_run_folder(system, directory, values, wire_u_applied=True, controller_
         a.set("baseStepSize", step)
     for a in root.iter(f"{{{NS['oms']}}}FixedStepMaster"):
         a.set("stepSize", step)
-    if not wire_u_applied:
+    if not wire_u_applied:          # the connection and, as for every open input, its connector
         conns = root.find("ssd:System/ssd:Connections", NS)
+        opened = set()
         for k in list(conns):
-            if is_u_applied((k.get("startElement"), k.get("startConnector")),
-                            (k.get("endElement"), k.get("endConnector")), spec):
+            end = (k.get("endElement"), k.get("endConnector"))
+            if is_u_applied((k.get("startElement"), k.get("startConnector")), end, spec):
                 conns.remove(k)
+                opened.add(end)
+        for c in root.iterfind("ssd:System/ssd:Elements/ssd:Component", NS):
+            connectors = c.find("ssd:Connectors", NS)
+            for k in list(connectors):
+                if (c.get("name"), k.get("name")) in opened:
+                    connectors.remove(k)
     tree.write(directory / SSD_NAME, encoding="UTF-8", xml_declaration=True)
     return directory / SSD_NAME
 

@@ -25,7 +25,7 @@ from fxsmc.results import traces
 FOLDER = resources.GOLDEN       # relative to the source root
 EVERY = 1                       # keep every control step
 # a master kind -> its tolerances file (docs/ci-validation.md says how each was measured)
-MASTER_KINDS = ("gauss-seidel", "jacobi")
+MASTER_KINDS = ("gauss-seidel", "jacobi", "no-initial-exchange")
 
 
 def file_name(scenario):

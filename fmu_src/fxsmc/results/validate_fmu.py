@@ -43,7 +43,10 @@ class Run:
 
     @property
     def master_kind(self):
-        """Which tolerances file holds this run: Gauss-Seidel only for that order."""
+        """Which tolerances file holds this run: Gauss-Seidel only for that order; a master
+        that exchanges no values before its first step (fmpy's simulate_ssp) its own."""
+        if not engines.get(self.engine).initial_exchange:
+            return "no-initial-exchange"
         return "gauss-seidel" if self.order == "gauss-seidel" else "jacobi"
 
 
