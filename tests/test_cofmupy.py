@@ -65,7 +65,7 @@ def failures(results, name, tmp_path, shifted=True):
     trace = fmpy_ssp.trace(traces.read_csv(results), 1e-3, 10000, at_start)
     path = tmp_path / "trace.csv"
     traces.write_csv(path, trace, COLUMNS)
-    rows = validate.compare_each(path, REF / f"{name}.csv", NO_INITIAL_EXCHANGE)
+    rows = validate.compare_each(path, REF / f"{name}.csv.gz", NO_INITIAL_EXCHANGE)
     return {r.name: (r.worst, r.worst_time) for r in rows if not r.passed}
 
 

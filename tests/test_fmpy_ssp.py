@@ -46,7 +46,7 @@ def runs(fmus):
 def failures(trace, reference, tmp_path):
     path = tmp_path / "trace.csv"
     traces.write_csv(path, trace, COLUMNS)
-    rows = validate.compare_each(path, REF / f"{reference}.csv", NO_INITIAL_EXCHANGE)
+    rows = validate.compare_each(path, REF / f"{reference}.csv.gz", NO_INITIAL_EXCHANGE)
     return [(r.name, r.worst, r.worst_time) for r in rows if not r.passed]
 
 

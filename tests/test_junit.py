@@ -1,6 +1,6 @@
 """`fxsmc validate --junit FILE`: the verdicts as a JUnit XML report, checked as CI systems
-read it: valid against Jenkins' xUnit-plugin schema junit-10.xsd (tests/junit/, MIT; with
-xmlschema) and read back by junitparser (the parser many CI report tools use). One test
+read it: read back by junitparser (the parser many CI report tools use) and valid against
+tests/junit/junit.xsd (our schema of the structure those readers take; with xmlschema). One test
 case per signal; a failing signal is a <failure> whose message gives the worst excursion and
 its time. Negative control: a malformed report fails the schema check."""
 from pathlib import Path
@@ -13,7 +13,7 @@ import xmlschema
 from fxsmc.cli import main
 from fxsmc.results import traces
 
-SCHEMA = xmlschema.XMLSchema(str(Path(__file__).parent / "junit" / "junit-10.xsd"))
+SCHEMA = xmlschema.XMLSchema(str(Path(__file__).parent / "junit" / "junit.xsd"))
 
 
 def write(path, t, **cols):

@@ -4,8 +4,8 @@ test-report actions): one <testsuite> per comparison, one <testcase> per signal,
 <failure> for a signal outside its tube whose message says by how much and where, and
 the worst |result - reference| and the tolerance in every case's output.
 
-The elements and attributes are those of Jenkins' xunit-plugin schema junit-10.xsd
-(tests/junit/): testsuites > testsuite (name, tests, failures, errors, skipped, time,
+The elements and attributes are those the CI readers take (tests/junit/junit.xsd):
+testsuites > testsuite (name, tests, failures, errors, skipped, time,
 timestamp) > properties, testcase (name, classname, time) > failure (message, type),
 system-out.
 """
