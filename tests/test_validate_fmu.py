@@ -73,6 +73,21 @@ def test_a_controller_with_another_default_gain_fails(fmus, tmp_path, capsys):
     assert "its defaults are not the loop's: lambda1 = 3.3 (the loop's: 3.0)" in out
 
 
+def test_a_controller_whose_description_alone_has_another_start_value_fails(fmus, tmp_path,
+                                                                           capsys):
+    """The binary is ours (lambda1 = 3 by default) but modelDescription.xml says 3.3: a tool
+    that applies the start values it reads runs lambda1 = 3.3."""
+    fmu = fmu_variants.edited_description(
+        fmus[fmu_key(CONTROLLER, "native")], tmp_path / "FixedTimeSMC.fmu",
+        '<Real start="3.0" unit="1/s" />\n    </ScalarVariable>\n    <ScalarVariable '
+        'name="lambda2"', '<Real start="3.3" unit="1/s" />\n    </ScalarVariable>\n    '
+        '<ScalarVariable name="lambda2"')
+    code, out = validate_fmu(capsys, fmu, tmp_path / "out")
+    assert code == 1 and out.count("\n") == 1
+    assert ("its defaults are not the loop's: start of lambda1 in modelDescription.xml = 3.3 "
+            "(the loop's: 3.0)") in out
+
+
 def test_a_controller_that_ignores_u_applied_fails_in_jacobi_order(fmus, tmp_path, capsys):
     fmu = fmu_variants.ignoring_u_applied(tmp_path / "build")
     code, out = validate_fmu(capsys, fmu, tmp_path / "out", "--scenarios", "example1-case1")

@@ -112,10 +112,31 @@ def wrong_defaults(fmu, model=CONTROLLER):
             for p, g in zip(rows, got) if g != p.default]
 
 
+def wrong_starts(fmu, model=CONTROLLER):
+    """The parameters whose start value in modelDescription.xml is not the table's default,
+    as 'start of name in modelDescription.xml = its start (the loop's: default)': a tool
+    that applies the start values it reads (most do) runs that value."""
+    from fmpy import read_model_description
+    starts = {v.name: v.start for v in read_model_description(str(fmu)).modelVariables}
+    out = []
+    for p in model.rows:
+        got = starts.get(p.name)
+        if got is None:
+            continue                        # a missing parameter: the interface check's
+        want = p.item_value(p.default) if p.kind == "enum" else p.default
+        same = (str(got).lower() in ("true", "1")) == bool(want) if p.kind == "bool" \
+            else float(got) == float(want)
+        if not same:
+            out.append(f"start of {p.name} in modelDescription.xml = {got} (the loop's: "
+                       f"{want!r})")
+    return out
+
+
 def check_defaults(fmu):
-    """InterfaceError (one line) unless the running binary's defaults are the table's."""
+    """InterfaceError (one line) unless the running binary's defaults and the model
+    description's start values are the table's."""
     try:
-        wrong = wrong_defaults(fmu)
+        wrong = wrong_defaults(fmu) + wrong_starts(fmu)
     except SimulationError as exc:
         raise interface.InterfaceError(f"{fmu}: cannot be initialized: {exc}") from None
     if wrong:
