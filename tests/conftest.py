@@ -11,7 +11,7 @@ import pytest
 # program must be slow (and carry the program's mark when it has one), and require_tool(name)
 # fails a test that lacks the tool's mark.
 TOOL_MARKS = ("cross", "wine", "qemu", "valgrind", "sanitizers", "cmake", "omsimulator",
-              "libcosim")
+              "libcosim", "ecos")
 
 # Fixtures whose setup builds or starts something: a test using one (directly or through
 # another fixture) is slow, with the marks listed. fmus: the FMUs and SSP (this file, and
@@ -35,7 +35,7 @@ def tool_mark(executable, args=()):
         return True, "cross"
     if name.startswith("wine") or name.startswith("qemu-"):
         return True, name[:4]
-    if name in ("valgrind", "cmake", "OMSimulator"):
+    if name in ("valgrind", "cmake", "OMSimulator", "ecos"):
         return True, name.lower()
     if name in TOOLCHAIN:
         return True, "sanitizers" if any("-fsanitize" in str(a) for a in args) else None
@@ -132,3 +132,11 @@ def require_tool(name, path=None, find=None):
             pytest.fail(f"{reason} (CI=true: every tool the tests need must be installed)")
         pytest.skip(reason)
     return found
+
+
+def require_ecos():
+    """Ecos's Python API (ecospy, the 'ecos' extra) loaded with its library, which needs
+    Debian's libtbb12: require_tool's skip, or failure under CI=true, when it cannot load.
+    The calling test must carry the marks slow and ecos."""
+    from fxsmc import extras
+    return require_tool("ecos", find=lambda: extras.require("ecospy", "the Ecos tests"))

@@ -18,7 +18,7 @@ from fxsmc.engines.trace import COLUMNS
 from fxsmc.models import FMI_VERSION, KINDS
 from test_native_plant import assert_same_trace
 
-FMU_ENGINES = "(--engine fmpy, libcosim or omsimulator)"
+FMU_ENGINES = "(--engine fmpy, libcosim, omsimulator or ecos)"
 # (engine, request) -> the line its record refuses it with
 REFUSED = [
     ("inprocess", dict(order="jacobi"), f"--order jacobi needs an FMU engine {FMU_ENGINES}"),
@@ -28,9 +28,10 @@ REFUSED = [
     ("native", dict(plant_fmu="native"), f"--plant-fmu needs an FMU engine {FMU_ENGINES}"),
     ("libcosim", dict(order="gauss-seidel"), "libcosim steps in Jacobi order only"),
     ("omsimulator", dict(order="gauss-seidel"), "omsimulator steps in Jacobi order only"),
+    ("ecos", dict(order="gauss-seidel"), "ecos steps in Jacobi order only"),
     ("libcosim", dict(controller_fmu="fmi3"), "libcosim runs FMI 2.0 FMUs only "
      "(--controller-fmu python|native): --controller-fmu fmi3 needs an engine that runs "
-     "FMI 3.0 FMUs (--engine fmpy)"),
+     "FMI 3.0 FMUs (--engine fmpy or ecos)"),
     ("omsimulator", dict(plant_fmu="fmi3"), "omsimulator runs FMI 2.0 FMUs only "
      "(--plant-fmu python|native)"),
     ("fmpy", dict(order="random"), "unknown order 'random' (one of: gauss-seidel, jacobi)"),
@@ -74,7 +75,7 @@ def test_check_accepts_exactly_what_the_record_declares(name):
 
 def test_an_unknown_engine_is_one_engine_error():
     with pytest.raises(EngineError, match=r"unknown engine 'nope' \(one of: inprocess, "
-                                          r"native, fmpy, libcosim, omsimulator\)"):
+                                          r"native, fmpy, libcosim, omsimulator, ecos\)"):
         engines.get("nope")
     with pytest.raises(EngineError, match="unknown engine 'nope'"):
         engines.run({}, "nope")

@@ -279,10 +279,10 @@ FMU_ROWS = {**{fmu_key(models.CONTROLLER, kind): models.CONTROLLER.rows
 
 
 @pytest.mark.parametrize("name", list(FMU_ROWS))
-def test_choices_are_integers_or_enumerations_and_outputs_have_no_direct_feedthrough(fmus, name):
-    """Every row with choices is, in FMI 2.0, an Integer with min 1, max N whose description
-    lists the items (libcosim ignores FMI 2.0 Enumerations), and in FMI 3.0 an Enumeration
-    of its type, items 1..N as the row maps them; every output depends on no input;
+def test_choices_are_integers_with_their_items_and_outputs_have_no_direct_feedthrough(fmus, name):
+    """Every row with choices is an FMI 2.0 Integer or an FMI 3.0 Int32 with min 1, max N
+    whose description lists the items, never an FMI Enumeration (libcosim 0.10 skips FMI
+    2.0 ones, Ecos 0.7 FMI 3.0 ones, in silence); every output depends on no input;
     calculated outputs are InitialUnknowns that depend on no input but those they read at
     initialization."""
     from xml.etree import ElementTree
@@ -294,20 +294,15 @@ def test_choices_are_integers_or_enumerations_and_outputs_have_no_direct_feedthr
     assert rows
     for p in rows:
         if fmi3:
-            t = root.find(f"TypeDefinitions/EnumerationType[@name='{p.type_name}']")
-            v = root.find(f"ModelVariables/Enumeration[@name='{p.name}']")
-            items = [(int(i.get("value")), i.get("name")) for i in t.iter("Item")]
-            assert items == [(k, c.replace("-", "_")) for k, c in enumerate(p.choices, 1)]
-            assert v.get("declaredType") == p.type_name
+            v = sv = root.find(f"ModelVariables/Int32[@name='{p.name}']")
         else:
             sv = root.find(f"ModelVariables/ScalarVariable[@name='{p.name}']")
             v = sv.find("Integer")
-            assert (v.get("min"), v.get("max")) == ("1", str(len(p.choices)))
-            listed = ", ".join(f"{k} ({c})" for k, c in enumerate(p.choices, 1))
-            assert listed in sv.get("description")
+        assert (v.get("min"), v.get("max")) == ("1", str(len(p.choices)))
+        listed = ", ".join(f"{k} ({c})" for k, c in enumerate(p.choices, 1))
+        assert listed in sv.get("description")
         assert int(v.get("start")) == p.choices.index(p.default) + 1
-    if not fmi3:
-        assert root.find(".//Enumeration") is None and root.find("TypeDefinitions") is None
+    assert root.find(".//Enumeration") is None and root.find("TypeDefinitions") is None
     assert root.find(".//String") is None and root.find(".//ScalarVariable/String") is None
     ms = root.find("ModelStructure")
     outs = ms.findall("Output") if fmi3 else ms.findall("Outputs/Unknown")

@@ -218,8 +218,8 @@ def test_interface_equals_the_pythonfmu_face(native_fmus):
         assert (v.valueReference, v.description, v.causality) == (
             int(sv.get("valueReference")), sv.get("description"), sv.get("causality"))
         assert v.unit == (list(sv)[0].get("unit"))
-    assert v3["controller"].type == "Enumeration" and v3["observer"].type == "Boolean"
-    assert v3["controller"].declaredType.name == "Controller"
+    assert v3["controller"].type == "Int32" and v3["observer"].type == "Boolean"
+    assert (v3["controller"].min, v3["controller"].max) == ("1", "5")
     cs3 = ElementTree.fromstring(model_description(native_fmus[FMI3])).find("CoSimulation")
     assert cs3.get("canGetAndSetFMUState") == cs3.get("canSerializeFMUState") == "true"
     assert float(md3.defaultExperiment.stepSize) == 1e-3

@@ -201,7 +201,7 @@ def test_interface_equals_the_pythonfmu_face(fmus, which):
         assert [(u.get("index"), u.get("dependencies"))
                 for u in root.find(f"ModelStructure/{tag}")] == \
             [(u.get("index"), u.get("dependencies")) for u in py_root.find(f"ModelStructure/{tag}")]
-    # FMI 3.0: the same variables after `time`, a choice an Enumeration.
+    # FMI 3.0: the same variables after `time`, a choice an Int32 (as FMI 2.0's Integer).
     from fmpy import read_model_description
     md3 = read_model_description(str(fmus[names["fmi3"]]))
     v3 = {v.name: v for v in md3.modelVariables}
@@ -210,7 +210,7 @@ def test_interface_equals_the_pythonfmu_face(fmus, which):
         assert (v3[name].valueReference, v3[name].description, v3[name].causality) == (
             int(sv.get("valueReference")), sv.get("description"), sv.get("causality"))
     choice = "disturbance" if which == "plant" else "reference"
-    assert v3[choice].type == "Enumeration"
+    assert v3[choice].type == "Int32"
 
 
 @pytest.mark.parametrize("name", list(PLANT_FMUS.values())[1:] + list(REFERENCE_FMUS.values())[1:])

@@ -5,7 +5,7 @@ import importlib
 
 # module -> the extra of pyproject.toml that installs it
 EXTRA = {"matplotlib": "plots", "libcosimpy": "libcosim", "dask": "campaigns",
-         "distributed": "campaigns", "cma": "campaigns"}
+         "distributed": "campaigns", "cma": "campaigns", "ecospy": "ecos"}
 
 
 class MissingExtra(ImportError):
@@ -25,6 +25,8 @@ def require(module, what):
         return importlib.import_module(module)
     except ImportError:
         raise _missing(what, [module.split(".")[0]]) from None
+    except OSError as exc:      # installed, but a library it loads is not (ecospy: libtbb12)
+        raise MissingExtra(f"{what}: {module} cannot load its library: {exc}") from None
 
 
 def require_all(modules, what):

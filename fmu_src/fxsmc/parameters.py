@@ -82,21 +82,14 @@ class Parameter:
 
     # -- enumerations: the one name <-> value mapping -------------------------------------
     # The library works with the names; the FMUs number the choices 1..N in the order of
-    # `choices` (Modelica's convention): an Integer with min 1, max N in FMI 2.0 (libcosim
-    # ignores FMI 2.0 Enumerations), an Enumeration of type_name in FMI 3.0, set through the
-    # Integer / Int64 functions; the SSVs carry those values as ssv:Integer.
-    @property
-    def type_name(self):
-        """The FMI 3.0 EnumerationType of a row with choices: 'Controller' for 'controller'."""
-        return self.name.capitalize()
-
+    # `choices` (Modelica's convention): an Integer (FMI 2.0) or Int32 (FMI 3.0) with min 1,
+    # max N and the items in its description, not an FMI Enumeration (libcosim 0.10 skips
+    # FMI 2.0 Enumerations, Ecos 0.7 FMI 3.0 ones, in silence); the SSVs carry those values
+    # as ssv:Integer.
     @property
     def items(self):
-        """(value, item name, library name, description) of every choice. Item names are
-        the library's names with '-' written '_', so that tools which turn an FMI
-        enumeration into a Modelica one (identifiers only) can."""
-        return tuple((i, c.replace("-", "_"), c, h) for i, (c, h) in
-                     enumerate(zip(self.choices, self.choice_help), start=1))
+        """(value, name) of every choice."""
+        return tuple(enumerate(self.choices, start=1))
 
     def item_value(self, name):
         """The enumeration value 1..N of the choice `name`."""
@@ -114,7 +107,7 @@ class Parameter:
     @property
     def valid_items(self):
         """The valid enumeration values as messages show them: '1 (proposed), ..., 5 (liu)'."""
-        return "one of " + ", ".join(f"{v} ({c})" for v, _, c, _ in self.items)
+        return "one of " + ", ".join(f"{v} ({c})" for v, c in self.items)
 
     @property
     def kind(self):

@@ -1,7 +1,8 @@
 /* fmi3.c: the FMI 3.0 co-simulation front of every native model: the fmi3 functions, which
    states allow each (FMI 3.0, 4.2), and the translation to the shared glue (fmu.c). The FMU
    has no Event Mode, no clocks, no intermediate update and only scalar Float64, Boolean and
-   Enumeration (Int64) variables; every other function logs "not supported" and returns fmi3Error. */
+   Int32 (the choices) variables; every other function logs "not supported" and returns
+   fmi3Error. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -231,30 +232,30 @@ fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueReference valueR
     return fmi3OK;
 }
 
-/* The choices (FMI 2.0 Integer, FMI 3.0 Enumeration): the law, the disturbance, ... */
-fmi3Status fmi3GetInt64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
-                        size_t nValueReferences, fmi3Int64 values[], size_t nValues)
+/* The choices (FMI 2.0 Integer, FMI 3.0 Int32): the law, the disturbance, ... */
+fmi3Status fmi3GetInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                        size_t nValueReferences, fmi3Int32 values[], size_t nValues)
 {
     size_t i;
     long long x;
-    BEGIN("fmi3GetInt64", MASK_GET);
-    CHECK_ARRAYS("fmi3GetInt64");
+    BEGIN("fmi3GetInt32", MASK_GET);
+    CHECK_ARRAYS("fmi3GetInt32");
     for (i = 0; i < nValueReferences; i++) {
-        if (fx_get_integer(inst, "fmi3GetInt64", valueReferences[i], &x) != FX_OK)
+        if (fx_get_integer(inst, "fmi3GetInt32", valueReferences[i], &x) != FX_OK)
             return fmi3Error;
-        values[i] = (fmi3Int64)x;
+        values[i] = (fmi3Int32)x;
     }
     return fmi3OK;
 }
 
-fmi3Status fmi3SetInt64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
-                        size_t nValueReferences, const fmi3Int64 values[], size_t nValues)
+fmi3Status fmi3SetInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                        size_t nValueReferences, const fmi3Int32 values[], size_t nValues)
 {
     size_t i;
-    BEGIN("fmi3SetInt64", MASK_SET);
-    CHECK_ARRAYS("fmi3SetInt64");
+    BEGIN("fmi3SetInt32", MASK_SET);
+    CHECK_ARRAYS("fmi3SetInt32");
     for (i = 0; i < nValueReferences; i++)
-        if (fx_set_integer(inst, "fmi3SetInt64", valueReferences[i], values[i]) != FX_OK)
+        if (fx_set_integer(inst, "fmi3SetInt32", valueReferences[i], values[i]) != FX_OK)
             return fmi3Error;
     return fmi3OK;
 }
@@ -287,7 +288,7 @@ GETTER(Int8, fmi3Int8)
 GETTER(UInt8, fmi3UInt8)
 GETTER(Int16, fmi3Int16)
 GETTER(UInt16, fmi3UInt16)
-GETTER(Int32, fmi3Int32)
+GETTER(Int64, fmi3Int64)
 GETTER(UInt32, fmi3UInt32)
 GETTER(String, fmi3String)
 GETTER(UInt64, fmi3UInt64)
@@ -296,7 +297,7 @@ SETTER(Int8, fmi3Int8)
 SETTER(UInt8, fmi3UInt8)
 SETTER(Int16, fmi3Int16)
 SETTER(UInt16, fmi3UInt16)
-SETTER(Int32, fmi3Int32)
+SETTER(Int64, fmi3Int64)
 SETTER(UInt32, fmi3UInt32)
 SETTER(String, fmi3String)
 SETTER(UInt64, fmi3UInt64)

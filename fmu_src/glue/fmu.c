@@ -339,7 +339,7 @@ FxStatus fx_set_boolean(FxInstance *inst, const char *fn, unsigned vr, int value
 FxStatus fx_get_integer(FxInstance *inst, const char *fn, unsigned vr, long long *value)
 {
     if (lookup(inst, vr, FX_ENUMERATION) == NULL)
-        return fx_wrong_type(inst, fn, vr, inst->fmi_version == 2 ? "Integer" : "Int64");
+        return fx_wrong_type(inst, fn, vr, inst->fmi_version == 2 ? "Integer" : "Int32");
     *value = (long long)inst->s.model.v[vr];
     return FX_OK;
 }
@@ -350,7 +350,7 @@ FxStatus fx_set_integer(FxInstance *inst, const char *fn, unsigned vr, long long
 {
     const FxVariable *var = lookup(inst, vr, FX_ENUMERATION);
     if (var == NULL)
-        return fx_wrong_type(inst, fn, vr, inst->fmi_version == 2 ? "Integer" : "Int64");
+        return fx_wrong_type(inst, fn, vr, inst->fmi_version == 2 ? "Integer" : "Int32");
     if (may_set(inst, fn, var) != FX_OK)
         return FX_ERROR;
     if (value < -2147483647LL - 1 || value > 2147483647LL)    /* far outside any item */

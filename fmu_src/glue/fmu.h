@@ -87,7 +87,7 @@ FxStatus fx_get_real(FxInstance *inst, const char *fn, unsigned vr, double *valu
 FxStatus fx_set_real(FxInstance *inst, const char *fn, unsigned vr, double value);
 FxStatus fx_get_boolean(FxInstance *inst, const char *fn, unsigned vr, int *value);
 FxStatus fx_set_boolean(FxInstance *inst, const char *fn, unsigned vr, int value);
-/* Enumerations, through fmi2Get/SetInteger and fmi3Get/SetInt64. */
+/* The choices, through fmi2Get/SetInteger and fmi3Get/SetInt32. */
 FxStatus fx_get_integer(FxInstance *inst, const char *fn, unsigned vr, long long *value);
 FxStatus fx_set_integer(FxInstance *inst, const char *fn, unsigned vr, long long value);
 /* A value reference that is not of the type the function handles. */

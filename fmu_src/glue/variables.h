@@ -5,7 +5,7 @@
 
    A model's state is a plain struct FxModel (its model.h) whose member `double v[N]` holds
    every variable by value reference: Reals, Booleans (0/1) and choices (their item value
-   1..N, an FMI 2.0 Integer, an FMI 3.0 Enumeration). The glue reads and writes v by value
+   1..N, an FMI 2.0 Integer, an FMI 3.0 Int32). The glue reads and writes v by value
    reference and type; the model reads its parameters and inputs from v and writes its
    outputs into it. */
 #ifndef FXSMC_VARIABLES_API_H
@@ -13,7 +13,8 @@
 
 #include <stddef.h>
 
-/* FX_ENUMERATION: a choice (items 1..N), read and set as Integer / Int64. */
+/* FX_ENUMERATION: a choice (items 1..N), read and set as FMI 2.0 Integer / FMI 3.0 Int32
+   (not an FMI Enumeration: libcosim skips FMI 2.0 ones, Ecos FMI 3.0 ones). */
 typedef enum { FX_REAL, FX_BOOLEAN, FX_ENUMERATION } FxType;
 typedef enum { FX_PARAMETER, FX_INPUT, FX_OUTPUT, FX_INDEPENDENT } FxCausality;
 typedef enum { FX_FIXED, FX_TUNABLE, FX_CONTINUOUS } FxVariability;
@@ -34,8 +35,8 @@ typedef struct {
     FxType type;
     FxCausality causality;
     FxVariability variability;
-    double start;              /* Real, Boolean (0/1) and Enumeration start value */
-    FxRange range;             /* Real parameters; Enumerations: [1, N] */
+    double start;              /* Real, Boolean (0/1) and choice (item value) start */
+    FxRange range;             /* Real parameters; choices: [1, N] */
     const char *valid;         /* Parameter.valid, for messages: "in (0, 1)" */
 } FxVariable;
 

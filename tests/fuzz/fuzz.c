@@ -86,7 +86,7 @@ static double near(double v)
 /* -- what the driver knows of the FMU: its variables, from the generated table ------------- */
 /* The functions that access a variable of this type: 0 Real/Float64, 1 Boolean, 2 String
    (the FMU has none now: every String call must fail), 3 Integer/Int32/Int64
-   (Enumerations). */
+   (the choices: FMI 2.0 Integer, FMI 3.0 Int32; Int64 calls must fail). */
 static int kind_of(FxType type)
 {
     return type == FX_REAL ? 0 : type == FX_BOOLEAN ? 1 : 3;

@@ -6,6 +6,7 @@ native:      the in-process loop in C, one call per run (fxsmc.engines.native), 
 fmpy:        the SSP's FMUs in our scripted fmpy master (Gauss-Seidel or Jacobi order).
 libcosim:    the SSP run by the Open Simulation Platform's libcosim (Jacobi order).
 omsimulator: the SSP run by OpenModelica's OMSimulator (its fixed-step master oms-ma).
+ecos:        the SSP run by NTNU's Ecos through ecospy (Jacobi order; FMI 2.0 and 3.0).
 
 The FMU engines take the SSP (default: built_ssp(), the packaged one; in a checkout built
 on first use) and give each component the parameter values whose names it has. Each runner
@@ -46,6 +47,11 @@ def _omsimulator(values, ssp, controller_fmu, plant_fmu, progress, wire_u_applie
                            plant_fmu)
 
 
+def _ecos(values, ssp, controller_fmu, plant_fmu, progress, wire_u_applied, **_):
+    from fxsmc.engines import ecos
+    return ecos.run(values, _ssp(ssp), wire_u_applied, progress, controller_fmu, plant_fmu)
+
+
 def _ssp(path):
     return path if path is not None else built_ssp()
 
@@ -78,6 +84,11 @@ ENGINES = {e.name: e for e in (
     Engine("omsimulator", "OpenModelica's OMSimulator over the SSP's FMUs, if installed",
            _omsimulator, orders=("jacobi",), fmi_versions=(2,), campaigns=False,
            tool="OMSimulator"),
+    # Ecos 0.7.2's fixed-step algorithm steps every FMU, then exchanges (Jacobi); it reads
+    # FMI 2.0 and 3.0 FMUs (not FMI 3.0 Enumerations: the choices are Int32). A run takes
+    # over the process's stdout for Ecos's log: one at a time, not in campaigns' threads.
+    Engine("ecos", "NTNU's Ecos (ecospy) over the SSP's FMUs, FMI 2.0 or 3.0", _ecos,
+           orders=("jacobi",), fmi_versions=(2, 3), campaigns=False, module="ecospy"),
 )}
 
 

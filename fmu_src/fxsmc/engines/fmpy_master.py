@@ -71,10 +71,10 @@ class Unit:
         """Start values by name, each with the setter of its FMI type."""
         for name, value in values.items():
             v = self.vars[name]
-            if v.type in ("Enumeration", "Integer"):   # a choice by name, or an item value
+            if v.type in ("Int32", "Integer"):   # a choice by name, or an item value
                 item = (value if isinstance(value, int) and not isinstance(value, bool)
                         else parameters.lookup(name).item_value(value))
-                self.call("setInt64" if self.fmi3 else "setInteger", [v.valueReference],
+                self.call("setInt32" if self.fmi3 else "setInteger", [v.valueReference],
                           [item])
             elif v.type == "Boolean":
                 self.call("setBoolean", [v.valueReference], [bool(value)])

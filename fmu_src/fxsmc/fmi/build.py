@@ -1,6 +1,7 @@
 """`fxsmc build`: every FMU of every model (fxsmc.models): the pythonfmu FMU of its face,
 carrying the fxsmc package in its resources, and its C FMUs, FMI 2.0 and 3.0
-(fxsmc.fmi.native); the closed loop ClosedLoop.ssp (ssp/'s SSD and SSVs with those FMUs);
+(fxsmc.fmi.native); the closed loop ClosedLoop.ssp (ssp/'s SSD and SSVs with those FMUs) and
+ClosedLoop-fmi3.ssp (the same, its SSD running the FMI 3.0 FMUs);
 and the native engine's library for each platform (fxsmc.fmi.engine_library).
 
 Every archive is reproducible (fixed dates, sorted names): the wheel's build (setup.py) runs
@@ -20,6 +21,8 @@ from fxsmc.fmi import archive, native, ssp
 DEFAULT_OUT = resources.CHECKOUT_OUT
 SSP_SOURCES = "ssp"                     # the SSD and the SSVs, relative to the source root
 SSP_FILE = "ClosedLoop.ssp"
+# The SSPs, by the kind of FMU their SSD runs: the FMI 2.0 C FMUs (any tool), the FMI 3.0 ones.
+SSP_FILES = {ssp.SSD_KIND: SSP_FILE, "fmi3": "ClosedLoop-fmi3.ssp"}
 
 
 def stderr_log(line):
@@ -38,7 +41,8 @@ def source_folders():
 
 def fmu_files():
     """The file names of every FMU `build` makes, and the SSP's."""
-    return [m.fmu_file(kind) for m in models.MODELS for kind in models.KINDS] + [SSP_FILE]
+    return ([m.fmu_file(kind) for m in models.MODELS for kind in models.KINDS]
+            + list(SSP_FILES.values()))
 
 
 def build_python(out, log=print, models=models.MODELS):
@@ -77,9 +81,9 @@ def build(out=DEFAULT_OUT, log=print, platforms=None):
         log(line)
     built = build_python(out, log)
     built.update(native.build_native(out, log=log, targets=targets))
-    log(f"build: {SSP_FILE}")
-    built[Path(SSP_FILE).stem] = ssp.pack(out / SSP_FILE, built,
-                                          resources.source(SSP_SOURCES))
+    for kind, file in SSP_FILES.items():
+        log(f"build: {file}")
+        built[Path(file).stem] = ssp.pack(out / file, built, resources.source(SSP_SOURCES), kind)
     for name, lib in engine_library.build_all(out, log, targets).items():
         built[f"engine-{name}"] = lib
     return built

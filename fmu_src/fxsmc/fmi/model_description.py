@@ -27,8 +27,10 @@ def c_sources(model, fmi_version):
 class Variable:
     name: str
     vr: int
-    type: str               # Real | Boolean | Enumeration (a choice: FMI 2.0 Integer in
-                            # [1, N], FMI 3.0 Enumeration; set as Integer / Int64)
+    type: str               # Real | Boolean | Enumeration (a choice: an FMI 2.0 Integer,
+                            # an FMI 3.0 Int32, in [1, N] with the items in the description;
+                            # no FMI Enumeration: libcosim 0.10 skips FMI 2.0 ones, Ecos 0.7
+                            # FMI 3.0 ones, so a set's choice would be lost in silence)
     causality: str          # parameter | input | output | independent
     variability: str        # fixed | tunable | continuous
     start: object
@@ -82,26 +84,11 @@ def _units(used, parent):
                    {k: str(e) for k, e in UNITS[name].items()})
 
 
-def _type_definitions(root, vs, fmi_version):
-    """FMI 3.0: one EnumerationType per table row with choices, items 1..N as the row maps
-    them. FMI 2.0 declares a choice as an Integer in [1, N] instead (see fxsmc.fmi.face), so it
-    has no type definitions."""
-    rows = [v.row for v in vs if v.type == "Enumeration"]
-    if not rows or fmi_version == 2:
-        return
-    types = SubElement(root, "TypeDefinitions")
-    for p in rows:
-        enum = SubElement(types, "EnumerationType", name=p.type_name,
-                          description=p.description)
-        for value, item, _, help in p.items:
-            SubElement(enum, "Item", name=item, value=str(value), description=help)
-
-
-def _common_children(root, vs, fmi_version):
-    """UnitDefinitions, TypeDefinitions, LogCategories and DefaultExperiment."""
+def _common_children(root, vs):
+    """UnitDefinitions, LogCategories and DefaultExperiment (no TypeDefinitions: a choice is
+    an integer in both versions, see Variable)."""
     used = {v.unit for v in vs if v.unit}
     _units(used, root)
-    _type_definitions(root, vs, fmi_version)
     cats = SubElement(root, "LogCategories")
     for name, desc in LOG_CATEGORIES:
         SubElement(cats, "Category", name=name, description=desc)
@@ -137,7 +124,7 @@ def model_description_fmi2(model=CONTROLLER):
     files = SubElement(cs, "SourceFiles")
     for name in c_sources(model, 2):
         SubElement(files, "File", name=name)
-    _common_children(root, vs, 2)
+    _common_children(root, vs)
     mv = SubElement(root, "ModelVariables")
     for v in vs:
         attrs = dict(name=v.name, valueReference=str(v.vr), description=v.description,
@@ -187,7 +174,7 @@ def model_description_fmi3(model=CONTROLLER):
                providesPerElementDependencies="false",
                canHandleVariableCommunicationStepSize="true", hasEventMode="false",
                providesIntermediateUpdate="false", canReturnEarlyAfterIntermediateUpdate="false")
-    _common_children(root, vs_all, 3)
+    _common_children(root, vs_all)
     mv = SubElement(root, "ModelVariables")
     for v in vs_all:
         attrs = dict(name=v.name, valueReference=str(v.vr), description=v.description,
@@ -203,10 +190,9 @@ def model_description_fmi3(model=CONTROLLER):
         elif v.type == "Boolean":
             attrs["start"] = "true" if v.start else "false"
             SubElement(mv, "Boolean", attrs)
-        else:
-            attrs["declaredType"] = v.row.type_name
-            attrs["start"] = str(v.start)
-            SubElement(mv, "Enumeration", attrs)
+        else:                   # a choice: an Int32 1..N, as FMI 2.0's Integer
+            attrs.update(min="1", max=str(len(v.row.choices)), start=str(v.start))
+            SubElement(mv, "Int32", attrs)
     # As in FMI 2.0: no direct feedthrough; calculated outputs are InitialUnknowns.
     ms = SubElement(root, "ModelStructure")
     for v in vs:

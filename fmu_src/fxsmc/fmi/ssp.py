@@ -10,8 +10,8 @@ holding only the names that component has (ssv:ParameterSet name="<set>" in all 
 that no tool meets a name it cannot bind (OMSimulator logs an error for each). The SSD binds
 example1-case1's three files; choosing another set (--parameter-set NAME) rebinds the three
 together. Choices (controller, disturbance, reference) are Integers 1..N in the FMI 2.0 FMUs
-(Enumerations in FMI 3.0) and ssv:Integer item values here (fxsmc.parameters.Parameter.items):
-every engine applies those (libcosim ignores FMI 2.0 Enumerations); OMSimulator's SSV
+(Int32 in FMI 3.0) and ssv:Integer item values here (fxsmc.parameters.Parameter.items):
+every engine applies those (libcosim ignores FMI 2.0 Enumerations, Ecos FMI 3.0 ones); OMSimulator's SSV
 reader applies only ssv:Real, ssv:Integer and ssv:Boolean. The parameter's description
 carries the choice's name for the human reader.
 
@@ -38,9 +38,10 @@ NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
 SSD_NAME = "SystemStructure.ssd"
 DEFAULT_SET = "example1-case1"
 # The components in the SSD's order, each one model (fxsmc.models). The SSD runs their C FMI
-# 2.0 FMUs ("native"), so that the whole loop needs no Python in any tool; the archive
-# carries every kind of every model, and `--controller-fmu` picks another kind for the
-# controller, `--plant-fmu` for the plant and the reference together.
+# 2.0 FMUs ("native"), so that the whole loop needs no Python in any tool (ClosedLoop-fmi3.ssp's
+# SSD, their FMI 3.0 ones); the archive carries every kind of every model, and
+# `--controller-fmu` picks another kind for the controller, `--plant-fmu` for the plant and
+# the reference together.
 SSD_KIND = "native"
 COMPONENTS = {c: models.BY_COMPONENT[c] for c in ("reference", "controller", "plant")}
 # Every connection of the loop: (from element, connector) -> (to element, connector).
@@ -119,7 +120,8 @@ def _units(parent, names, tag):
         ET.SubElement(u, "ssc:BaseUnit", {k: str(e) for k, e in UNITS[name].items()})
 
 
-def ssd_document(parameter_set=DEFAULT_SET, step=1e-3, stop=10.0):
+def ssd_document(parameter_set=DEFAULT_SET, step=1e-3, stop=10.0, fmu_kind=SSD_KIND):
+    """The SSD of the loop whose components run their FMUs of `fmu_kind` (models.KINDS)."""
     root = ET.Element("ssd:SystemStructureDescription", {
         "xmlns:ssd": NS["ssd"], "xmlns:ssc": NS["ssc"], "xmlns:ssv": NS["ssv"],
         "xmlns:osp": NS["osp"], "xmlns:oms": NS["oms"], "version": "1.0",
@@ -132,7 +134,7 @@ def ssd_document(parameter_set=DEFAULT_SET, step=1e-3, stop=10.0):
     for comp, model in COMPONENTS.items():
         c = ET.SubElement(elements, "ssd:Component", {
             "name": comp, "type": "application/x-fmu-sharedlibrary",
-            "source": f"resources/{model.fmu_file(SSD_KIND)}"})
+            "source": f"resources/{model.fmu_file(fmu_kind)}"})
         conns = ET.SubElement(c, "ssd:Connectors")
         for kind, specs in (("input", model.inputs), ("output", model.outputs)):
             for sig in specs:
@@ -202,14 +204,17 @@ def write_sources(directory):
         (directory / name).write_text(text)
 
 
-def pack(path, fmus, source_dir):
-    """The .ssp archive: SSD and SSVs from source_dir at its root, FMUs under resources/.
-    Entries get a fixed date so that the same inputs give the same archive."""
+def pack(path, fmus, source_dir, kind=SSD_KIND):
+    """The .ssp archive: SSD and SSVs from source_dir at its root (the SSD made for `kind`'s
+    FMUs when they are not source_dir's), FMUs under resources/. Entries get a fixed date so
+    that the same inputs give the same archive."""
     path = Path(path)
     with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
         for f in sorted(Path(source_dir).iterdir()):
             if f.suffix in (".ssd", ".ssv"):
-                z.writestr(zipfile.ZipInfo(f.name, (2026, 1, 1, 0, 0, 0)), f.read_bytes())
+                text = (ssd_document(fmu_kind=kind).encode() if f.name == SSD_NAME
+                        and kind != SSD_KIND else f.read_bytes())
+                z.writestr(zipfile.ZipInfo(f.name, (2026, 1, 1, 0, 0, 0)), text)
         files = {m.fmu_file(kind) for m in COMPONENTS.values() for kind in models.KINDS}
         for fmu in sorted(files):         # not z.write: it would store the file's mtime
             z.writestr(archive.entry(f"resources/{fmu}"),

@@ -1,0 +1,147 @@
+"""The SSP run by Ecos (NTNU's co-simulation engine, PyPI `ecospy`) through its Python API:
+an engine nobody here wrote, reading our SSD, SSVs and FMUs with its own parsers, and the
+one that runs the loop of the FMI 3.0 FMUs (ClosedLoop-fmi3.ssp).
+
+Ecos 0.7.2's fixed-step algorithm steps every FMU on the last exchange's values, then
+exchanges (Jacobi order; the FMUs step in parallel threads, which changes no number); when
+initialization ends it exchanges once more, so the first step already sees the plant's
+and the reference's initial outputs (as libcosim and OMSimulator do). Its clock adds the
+step at every step (t = 9.999999999999897 after 10000 steps of 1 ms).
+
+What it applies: the parameter sets the SSD's ParameterBindings bind (by the SSVs'
+ssv:ParameterSet name), and one only when init() names it. A name it does not know is
+ignored in silence, and so is a variable of a type it does not read (FMI 3.0 Enumerations:
+"Variable named 'controller' is of unsupported type, skipping."). It ignores the SSD's
+DefaultExperiment: step and stop are the caller's. So we bind the run's values as one set
+(ssp.write_run_folder), name it, and read every parameter back from Ecos after init: one
+Ecos does not have or did not set fails the run with one line naming it.
+
+It also ignores an FMU's error status: an FMU that refused its parameters or diverged stays
+in its error state, its outputs frozen, and the run goes on to the end; the message is in
+Ecos's log at debug level only. So we run Ecos at that level into a file and fail the run
+on the first FMU error in it (FmuError, with the FMU's message).
+"""
+import contextlib
+import ctypes
+import math
+import os
+import re
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from fxsmc.engines.trace import (COLUMNS, FmuError, SAMPLED_AFTER_STEP, SimulationError,
+                                 steps, TRACE)
+from fxsmc.fmi import ssp
+
+
+# An FMU's error, as Ecos logs it (at debug level only): FMI 2.0 "[ecos] [debug]
+# [.../FixedTimeSMC-native.fmu] fmi2Error invalid parameter: sigma = 1.5: must be in (0, 1)",
+# FMI 3.0 "[ecos] [debug] [controller] Error invalid parameter: ...".
+FMU_ERROR = re.compile(r"\[ecos\] \[debug\] \[([^\]]+)\] (?:fmi2)?(?:Error|Fatal) (.*)")
+
+
+def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=None,
+        plant_fmu=None):
+    from ecospy import EcosLib, EcosSimulation
+
+    system = ssp.load(ssp_path)
+    h, n = values["step"], steps(values)
+    with tempfile.TemporaryDirectory(prefix="fxsmc-ecos-") as tmp:
+        folder, log = Path(tmp) / "ssp", Path(tmp) / "ecos.log"
+        folder.mkdir()
+        ssp.write_run_folder(system, folder, values, wire_u_applied, controller_fmu,
+                             plant_fmu)
+        with _stdout_to(log):
+            EcosLib.set_log_level("debug")      # the only level that shows FMU errors
+            try:
+                sim = EcosSimulation(step_size=h, ssp_path=str(folder))
+            except Exception as exc:
+                raise SimulationError(f"ecos: {exc}") from None
+            try:
+                if not sim.init(parameter_set=ssp.RUN_SET):
+                    raise SimulationError(f"ecos: init failed: {EcosLib.get_last_error()}")
+                _raise_fmu_error(log)
+                check_applied(sim, values)
+                trace = _record(sim, n, h, progress, lambda: _raise_fmu_error(log))
+                sim.terminate()
+            finally:
+                sim.free()
+    if not all(math.isfinite(x) for x in trace["q"][-1:]):
+        raise SimulationError("the closed loop diverged")
+    return trace
+
+
+@contextlib.contextmanager
+def _stdout_to(path):
+    """The process's stdout into `path` while Ecos runs: its log (spdlog) and its FMU
+    loader's prints ("Loading FMI version 3...", and fmi4c's 'Function "fmi3GetVersion" is
+    not provided by this FMU.', though our FMUs export it) go there, not to the command's
+    stdout."""
+    libc = ctypes.CDLL(None)
+    sys.stdout.flush()
+    saved = os.dup(1)
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
+    try:
+        os.dup2(fd, 1)
+        yield
+    finally:
+        libc.fflush(None)
+        os.dup2(saved, 1)
+        os.close(saved)
+        os.close(fd)
+
+
+def _raise_fmu_error(log):
+    """FmuError with the first FMU error Ecos logged: Ecos 0.7.2 ignores an FMU's error
+    status (the run goes on, the FMU's outputs frozen) and only logs its message."""
+    ctypes.CDLL(None).fflush(None)
+    for line in log.read_text(errors="replace").splitlines():
+        m = FMU_ERROR.search(line)
+        if m:
+            raise FmuError(f"{Path(m[1]).name}: {m[2].strip()}")
+
+
+def _record(sim, n, h, progress, check):
+    """The trace's n + 1 rows: plant and reference columns before the step at t_k, the
+    controller's after it (one step more than the trace, as libcosim's); `check()` after
+    every tenth of the run."""
+    read = {c: f"{comp}::{var}" for c, (comp, var) in TRACE.items()}
+    before = [c for c, (comp, _) in TRACE.items() if comp not in SAMPLED_AFTER_STEP]
+    after = [c for c in TRACE if c not in before]
+    out = {c: np.empty(n + 1) for c in TRACE}
+    chunk = max(1, n // 10)
+    for k in range(n + 1):
+        for c in before:
+            out[c][k] = sim.get_real(read[c])
+        sim.step(1)
+        for c in after:
+            out[c][k] = sim.get_real(read[c])
+        if k % chunk == 0 or k == n:
+            check()
+            if progress is not None:
+                progress(k, n)
+    out["time"] = np.arange(n + 1) * h
+    return {c: out[c] for c in COLUMNS}
+
+
+def check_applied(sim, values):
+    """SimulationError unless Ecos holds every parameter of every component at the run's
+    value: the guard against a set Ecos ignored (an unknown name) and a variable it
+    skipped (a type it does not read)."""
+    for comp, model in ssp.COMPONENTS.items():
+        for p in model.rows:
+            name = f"{comp}::{p.name}"
+            want = (p.item_value(values[p.name]) if p.kind == "enum"
+                    else bool(values[p.name]) if p.kind == "bool" else float(values[p.name]))
+            get = {"enum": sim.get_integer, "bool": sim.get_bool, "real": sim.get_real}[p.kind]
+            try:
+                got = get(name)
+            except Exception:
+                raise SimulationError(f"ecos has no variable {comp}.{p.name} (it skips "
+                                      "variables of a type it does not read)") from None
+            if got != want:
+                raise SimulationError(f"ecos did not apply the parameter set: {comp}.{p.name} "
+                                      f"= {got!r}, the set has {want!r}")
