@@ -2,7 +2,7 @@
 # Validate the controller FMU in the closed loop against the golden traces, as a user's CI
 # would after changing it (docs/ci-validation.md explains each step). Usage:
 #   .ci/validate.sh [WORKDIR]        (default build/ci; needs fxsmc installed with the
-#                                     libcosim extra: pip install '.[libcosim]')
+#                                     libcosim and ecos extras: pip install '.[libcosim,ecos]')
 # To validate your own FixedTimeSMC.fmu, put it in WORKDIR/ssp/resources/ after step 2.
 set -euo pipefail
 work=${1:-build/ci}
@@ -34,9 +34,9 @@ for set in $sets; do
   fxsmc validate "$work/fmpy/$set/trace.csv" --reference "$refs/$set.csv" \
     --tolerances "$refs/tolerances-gauss-seidel.json"
 
-  # 4. Jacobi (libcosim, OMSimulator): u acts one step later; the one-step delay's
+  # 4. Jacobi (libcosim, Ecos, OMSimulator): u acts one step later; the one-step delay's
   #    tolerances, per signal, in one file.
-  engines="libcosim"
+  engines="libcosim ecos"
   [ "$oms" = yes ] && engines="$engines omsimulator"
   for engine in $engines; do
     fxsmc simulate --ssp "$work/ssp" --parameter-set "$set" --engine "$engine" \

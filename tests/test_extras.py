@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-ALL_EXTRAS = ("matplotlib", "dask", "distributed", "cma", "libcosimpy")
+ALL_EXTRAS = ("matplotlib", "dask", "distributed", "cma", "libcosimpy", "ecospy")
 
 # Runs each argv of argv.json through fxsmc.cli.main in this one process (one start-up for
 # all), with `blocked` refused at import; prints [[exit code, stdout, stderr], ...].
@@ -121,3 +121,25 @@ def test_importing_the_cli_loads_no_extra():
                           timeout=60)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout == "\n"
+
+
+def test_the_ecos_engine_without_its_extra_is_one_line(tmp_path):
+    [(code, stdout, stderr)] = run_cli(tmp_path, ("ecospy",), [
+        ["simulate", "--scenario", "example1-case1", "--engine", "ecos", "--out",
+         str(tmp_path / "out")]])
+    assert (code, stdout) == (1, "")
+    assert stderr == "fxsmc: --engine ecos needs ecospy: pip install 'fxsmc[ecos]'\n"
+    assert not (tmp_path / "out").exists()
+
+
+def test_an_extra_whose_library_cannot_load_is_one_line(monkeypatch):
+    """ecospy installed without Debian's libtbb12: its import raises OSError from ctypes."""
+    import importlib
+    from fxsmc import extras
+
+    def no_tbb(name):
+        raise OSError("libtbb.so.12: cannot open shared object file: No such file or directory")
+    monkeypatch.setattr(importlib, "import_module", no_tbb)
+    with pytest.raises(extras.MissingExtra, match=r"^--engine ecos: ecospy cannot load its "
+                                                  r"library: libtbb\.so\.12: cannot open"):
+        extras.require("ecospy", "--engine ecos")

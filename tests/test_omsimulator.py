@@ -5,14 +5,15 @@ its golden trace; the set choosing Li's law runs Li's law there and in the other
 Skipped with the reason when OMSimulator is absent; under CI=true its absence fails."""
 import os
 import shutil
+import subprocess
 import zipfile
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pytest
 
-from conftest import require_tool
-from fxsmc import engines, scenarios
+from conftest import require_ecos, require_tool
+from fxsmc import engines, parameters, scenarios
 from fxsmc.cli import main
 from fxsmc.engines import omsimulator
 from fxsmc.engines.trace import COLUMNS
@@ -65,18 +66,28 @@ def test_every_parameter_set_runs_clean_and_matches_its_golden_trace(oms_runs, t
 
 
 @pytest.mark.libcosim
+@pytest.mark.ecos
 def test_li_set_runs_lis_law_in_every_engine(fmus, oms_runs, tmp_path):
-    """The SSV of example2-li chooses the law by its ssv:Integer in fmpy, libcosim and
-    OMSimulator: each trace is Li's golden one (in its master's tolerance) and not the
-    proposed law's (same loop, other law: u differs by far more than any tolerance)."""
+    """The SSV of example2-li chooses the law by its ssv:Integer in fmpy, libcosim,
+    OMSimulator and Ecos, and with the FMI 3.0 FMUs (Int32 choices) in fmpy and Ecos
+    (OMSimulator 3.0.0 runs no FMI 3.0 FMU): each trace is Li's golden one (in its master's
+    tolerance) and not the proposed law's (same loop, other law: u differs by far more than
+    any tolerance)."""
+    require_ecos()
     system = ssp.load(fmus["ClosedLoop"])
     values = {**scenarios.values("example2-li"), **ssp.read_set(system, "example2-li")}
     assert values["controller"] == "li"
+    assert values["controller"] != parameters.lookup("controller").default
+    fmi3 = dict(controller_fmu="fmi3", plant_fmu="fmi3")
     runs = {
         "fmpy": (engines.run(values, "fmpy", ssp=fmus["ClosedLoop"]), GAUSS_SEIDEL),
+        "fmpy FMI 3.0": (engines.run(values, "fmpy", ssp=fmus["ClosedLoop"], **fmi3),
+                         GAUSS_SEIDEL),
         "libcosim": (engines.run(values, "libcosim", order="jacobi", ssp=fmus["ClosedLoop"]),
                      JACOBI),
         "omsimulator": (oms_runs("example2-li")[0], JACOBI),
+        "ecos": (engines.run(values, "ecos", ssp=fmus["ClosedLoop"]), JACOBI),
+        "ecos FMI 3.0": (engines.run(values, "ecos", ssp=fmus["ClosedLoop-fmi3"]), JACOBI),
     }
     proposed = traces.read_csv(os.path.join(REF, "example2-proposed.csv"))
     for engine, (trace, tolerances) in runs.items():
@@ -167,3 +178,19 @@ def test_default_ssp_runs_with_no_libpython_preloaded(fmus, oms, monkeypatch, tm
     out = proc.stdout + proc.stderr
     assert proc.returncode == 0 and "error:" not in out and "warning:" not in out, out[-2000:]
     assert (tmp_path / "r.csv").stat().st_size > 0
+
+
+def test_omsimulator_still_cannot_run_the_fmi3_loop(fmus, oms, tmp_path):
+    """Why its record says FMI 2.0 only, re-checked with the Int32 choices: OMSimulator
+    3.0.0 reads the FMI 3.0 modelDescription as FMI 2.0 ("does not conform to the FMI-2.0
+    standard schema") and crashes (measured: SIGSEGV, exit code 139) with no result."""
+    kind, where = oms
+    if kind != "cli":
+        pytest.skip("checked with OMSimulator's command line")
+    shutil.copyfile(fmus["ClosedLoop-fmi3"], tmp_path / "loop.ssp")
+    (tmp_path / "temp").mkdir()
+    proc = subprocess.run([str(where), "loop.ssp", "--stopTime=0.01", "--resultFile=r.csv",
+                           "--tempDir=temp"], cwd=tmp_path, capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode != 0 and not (tmp_path / "r.csv").exists()
+    assert "FMI-2.0 standard schema" in proc.stdout + proc.stderr
