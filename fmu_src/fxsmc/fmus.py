@@ -21,6 +21,9 @@ def fmu_path(model="FixedTimeSMC", kind="native"):
     return build.packaged(models.BY_NAME[model].fmu_file(kind))
 
 
-def ssp_path():
-    """The path of the packaged ClosedLoop.ssp (controller, plant and reference)."""
-    return build.packaged(build.SSP_FILE)
+def ssp_path(kind="native"):
+    """The path of the packaged closed loop (controller, plant and reference) whose SSD runs
+    their FMUs of `kind`: native (ClosedLoop.ssp, FMI 2.0) or fmi3 (ClosedLoop-fmi3.ssp)."""
+    if kind not in build.SSP_FILES:
+        raise ValueError(f"no SSP of FMU kind {kind!r} (one of: {', '.join(build.SSP_FILES)})")
+    return build.packaged(build.SSP_FILES[kind])

@@ -80,7 +80,7 @@ ENGINES = {e.name: e for e in (
            _libcosim, orders=("jacobi",), fmi_versions=(2,), module="libcosimpy",
            prepare=_built_ssp),
     # OMSimulator 3.0.0's master oms-ma exchanges values after every FMU stepped, as Jacobi
-    # does; FMI 3.0 FMUs crash it (re-checked with their Int32 choices: tests/test_omsimulator.py).
+    # does; FMI 3.0 FMUs crash it (re-checked with the Int32 choices, tests/test_omsimulator.py).
     # One process per run of its own: not for campaigns.
     Engine("omsimulator", "OpenModelica's OMSimulator over the SSP's FMUs, if installed",
            _omsimulator, orders=("jacobi",), fmi_versions=(2,), campaigns=False,

@@ -18,8 +18,10 @@ Ecos does not have or did not set fails the run with one line naming it.
 
 It also ignores an FMU's error status: an FMU that refused its parameters or diverged stays
 in its error state, its outputs frozen, and the run goes on to the end; the message is in
-Ecos's log at debug level only. So we run Ecos at that level into a file and fail the run
-on the first FMU error in it (FmuError, with the FMU's message).
+Ecos's log at debug level only. So we run Ecos at that level, its stdout into a file, and
+fail the run on the first FMU error in it (FmuError, with the FMU's message). Tested on
+Linux; on Windows the redirection of file descriptor 1 may not reach the C runtime of
+Ecos's DLL, and then its log (and an FMU error) goes to the console instead.
 """
 import contextlib
 import ctypes
@@ -80,7 +82,6 @@ def _stdout_to(path):
     loader's prints ("Loading FMI version 3...", and fmi4c's 'Function "fmi3GetVersion" is
     not provided by this FMU.', though our FMUs export it) go there, not to the command's
     stdout."""
-    libc = ctypes.CDLL(None)
     sys.stdout.flush()
     saved = os.dup(1)
     fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
@@ -88,7 +89,8 @@ def _stdout_to(path):
         os.dup2(fd, 1)
         yield
     finally:
-        libc.fflush(None)
+        if os.name == "posix":          # C stdio's buffers (fmi4c's printf) into the file
+            ctypes.CDLL(None).fflush(None)
         os.dup2(saved, 1)
         os.close(saved)
         os.close(fd)
@@ -96,8 +98,8 @@ def _stdout_to(path):
 
 def _raise_fmu_error(log):
     """FmuError with the first FMU error Ecos logged: Ecos 0.7.2 ignores an FMU's error
-    status (the run goes on, the FMU's outputs frozen) and only logs its message."""
-    ctypes.CDLL(None).fflush(None)
+    status (the run goes on, the FMU's outputs frozen) and only logs its message (spdlog
+    flushes every line)."""
     for line in log.read_text(errors="replace").splitlines():
         m = FMU_ERROR.search(line)
         if m:
