@@ -235,3 +235,15 @@ def test_the_guides_command_line_runs_the_bound_set_only(fmus, runs, tmp_path,
         if comp == "controller":                # its outputs of the step at t_k: row k + 1
             got, want = got[1:], want[:-1]
         np.testing.assert_allclose(got, want, rtol=0, atol=5.1e-7, err_msg=column)
+
+
+def test_without_unzip_the_run_is_one_line_not_a_crash(fmus, tmp_path, capsys, monkeypatch):
+    """Ecos 0.7.2 unpacks FMUs with the unzip program and crashes (SIGSEGV) when PATH has
+    none (measured with the installed wheel); the engine says so first."""
+    require_ecos()
+    monkeypatch.setenv("PATH", str(tmp_path))
+    assert main(["simulate", "--ssp", str(fmus["ClosedLoop"]), "--engine", "ecos",
+                 "--stop", "0.01", "--out", str(tmp_path / "o")]) == 1
+    err = capsys.readouterr().err.strip()
+    assert err.endswith("ecos needs the unzip program on PATH (it unpacks the FMUs with it): "
+                        "apt-get install unzip") and "\n" not in err

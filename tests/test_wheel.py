@@ -228,6 +228,12 @@ def test_every_engine_of_the_installed_wheel_matches_the_golden_trace(venv, engi
         if kind != "cli":
             pytest.skip("OMSimulator is the pip package of this interpreter, not a program")
         env["FXSMC_OMSIMULATOR"] = str(path)
+    if engine == "ecos":                # Ecos unpacks the FMUs with unzip: that one program
+        tools = venv[2] / "unzip-only"
+        tools.mkdir(exist_ok=True)
+        if not (tools / "unzip").exists():
+            (tools / "unzip").symlink_to(shutil.which("unzip"))
+        env["PATH"] = f"{venv[1]['PATH']}{os.pathsep}{tools}"
     out = venv[2] / f"sim-{engine}"
     run = _fxsmc(venv, "simulate", "--scenario", "example1-case1", "--engine", engine,
                  "--out", out, env=env)

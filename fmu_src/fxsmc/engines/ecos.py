@@ -5,7 +5,8 @@ one that runs the loop of the FMI 3.0 FMUs (ClosedLoop-fmi3.ssp).
 Ecos 0.7.2's fixed-step algorithm steps every FMU on the last exchange's values, then
 exchanges (Jacobi order; the FMUs step in parallel threads, which changes no number); when
 initialization ends it exchanges once more, so the first step already sees the plant's
-and the reference's initial outputs (as libcosim and OMSimulator do). Its clock adds the
+and the reference's initial outputs (as our fmpy master in Jacobi order, libcosim and
+OMSimulator do). Its clock adds the
 step at every step (t = 9.999999999999897 after 10000 steps of 1 ms).
 
 What it applies: the parameter sets the SSD's ParameterBindings bind (by the SSVs'
@@ -28,6 +29,7 @@ import ctypes
 import math
 import os
 import re
+import shutil
 import sys
 import tempfile
 from pathlib import Path
@@ -49,6 +51,11 @@ def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=Non
         plant_fmu=None):
     from ecospy import EcosLib, EcosSimulation
 
+    # Its FMU loader (fmi4c) unpacks each FMU with the unzip program; without one on PATH,
+    # Ecos 0.7.2 crashes (SIGSEGV) instead of saying so.
+    if os.name == "posix" and shutil.which("unzip") is None:
+        raise SimulationError("ecos needs the unzip program on PATH (it unpacks the FMUs "
+                              "with it): apt-get install unzip")
     system = ssp.load(ssp_path)
     h, n = values["step"], steps(values)
     with tempfile.TemporaryDirectory(prefix="fxsmc-ecos-") as tmp:
