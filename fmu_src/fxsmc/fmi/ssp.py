@@ -11,9 +11,9 @@ that no tool meets a name it cannot bind (OMSimulator logs an error for each). T
 example1-case1's three files; choosing another set (--parameter-set NAME) rebinds the three
 together. Choices (controller, disturbance, reference) are Integers 1..N in the FMI 2.0 FMUs
 (Int32 in FMI 3.0) and ssv:Integer item values here (fxsmc.parameters.Parameter.items):
-every engine applies those (libcosim ignores FMI 2.0 Enumerations, Ecos FMI 3.0 ones); OMSimulator's SSV
-reader applies only ssv:Real, ssv:Integer and ssv:Boolean. The parameter's description
-carries the choice's name for the human reader.
+every engine applies those (libcosim ignores FMI 2.0 Enumerations, Ecos FMI 3.0 ones);
+OMSimulator's SSV reader applies only ssv:Real, ssv:Integer and ssv:Boolean. The
+parameter's description carries the choice's name for the human reader.
 
 The system carries the fixed-step master and its step for libcosim (osp:FixedStepAlgorithm
 in the default experiment) and for OMSimulator (oms:FixedStepMaster on the system), both
@@ -38,8 +38,8 @@ NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
 SSD_NAME = "SystemStructure.ssd"
 DEFAULT_SET = "example1-case1"
 # The components in the SSD's order, each one model (fxsmc.models). The SSD runs their C FMI
-# 2.0 FMUs ("native"), so that the whole loop needs no Python in any tool (ClosedLoop-fmi3.ssp's
-# SSD, their FMI 3.0 ones); the archive carries every kind of every model, and
+# 2.0 FMUs ("native"), so that the whole loop needs no Python in any tool (the SSD of
+# ClosedLoop-fmi3.ssp, their FMI 3.0 ones); the archive carries every kind of every model, and
 # `--controller-fmu` picks another kind for the controller, `--plant-fmu` for the plant and
 # the reference together.
 SSD_KIND = "native"
