@@ -3,14 +3,15 @@
 # `fxsmc validate-fmu`, as a user's CI does (docs/ci-validation.md). Usage:
 #   .ci/validate.sh [WORKDIR [FMU]]   WORKDIR default build/ci; FMU: yours (default: our
 #                                     three controller FMUs, built into WORKDIR/out). Needs
-#                                     fxsmc with the libcosim extra: pip install '.[libcosim]'
+#                                     fxsmc with the libcosim and ecos extras:
+#                                     pip install '.[libcosim,ecos]'
 set -euo pipefail
 work=${1:-build/ci}
 fmu=${2:-}
 rm -rf "$work/junit" && mkdir -p "$work/junit"      # a JUnit report per controller FMU
 
 # OMSimulator, if this machine has it (required under CI=true).
-jacobi=libcosim
+jacobi=libcosim,ecos
 if python -c "from fxsmc.engines import omsimulator; omsimulator.find()" 2>/dev/null; then
   jacobi="$jacobi,omsimulator"
 elif [ "${CI:-}" = true ]; then
@@ -20,11 +21,12 @@ else
   echo "validate.sh: OMSimulator not found, its runs are skipped"
 fi
 
-# Every engine that runs FMUs of the FMU's FMI version: libcosim, OMSimulator and fmpy's own
-# SSP runner (fmpy-ssp: no initial exchange, its own tolerances file) run FMI 2.0.
+# Every engine that runs FMUs of the FMU's FMI version: Ecos runs FMI 2.0 and 3.0; libcosim,
+# OMSimulator and fmpy's own SSP runner (fmpy-ssp: no initial exchange, its own tolerances
+# file) FMI 2.0 only.
 engines_for() {
   case $(python -c "import sys; from fxsmc.fmi import interface; print(interface.fmi_version(sys.argv[1]))" "$1") in
-    3) echo "fmpy,fmpy:jacobi" ;;
+    3) echo "fmpy,fmpy:jacobi,ecos" ;;
     *) echo "fmpy,fmpy:jacobi,$jacobi,fmpy-ssp" ;;
   esac
 }

@@ -8,6 +8,7 @@ libcosim:    the SSP run by the Open Simulation Platform's libcosim (Jacobi orde
 omsimulator: the SSP run by OpenModelica's OMSimulator (its fixed-step master oms-ma).
 fmpy-ssp:    the SSP run by fmpy's own runner, fmpy.ssp.simulate_ssp (Jacobi, no initial
              exchange).
+ecos:        the SSP run by NTNU's Ecos through ecospy (Jacobi order; FMI 2.0 and 3.0).
 
 The FMU engines take the SSP (default: built_ssp(), the packaged one; in a checkout built
 on first use) and give each component the parameter values whose names it has. Each runner
@@ -60,6 +61,11 @@ def _fmpy_ssp(values, ssp, controller_fmu, plant_fmu, progress, wire_u_applied, 
                         plant_fmu)
 
 
+def _ecos(values, ssp, controller_fmu, plant_fmu, progress, wire_u_applied, **_):
+    from fxsmc.engines import ecos
+    return ecos.run(values, _ssp(ssp), wire_u_applied, progress, controller_fmu, plant_fmu)
+
+
 def _ssp(path):
     return path if path is not None else built_ssp()
 
@@ -88,7 +94,8 @@ ENGINES = {e.name: e for e in (
            _libcosim, orders=("jacobi",), fmi_versions=(2,), module="libcosimpy",
            prepare=_built_ssp),
     # OMSimulator 3.0.0's master oms-ma exchanges values after every FMU stepped, as Jacobi
-    # does; FMI 3.0 FMUs crash it. One process per run of its own: not for campaigns.
+    # does; FMI 3.0 FMUs crash it (re-checked with the Int32 choices, tests/test_omsimulator.py).
+    # One process per run of its own: not for campaigns.
     Engine("omsimulator", "OpenModelica's OMSimulator over the SSP's FMUs, if installed",
            _omsimulator, orders=("jacobi",), fmi_versions=(2,), campaigns=False,
            tool="OMSimulator"),
@@ -99,6 +106,11 @@ ENGINES = {e.name: e for e in (
     Engine("fmpy-ssp", "fmpy's own SSP runner, fmpy.ssp.simulate_ssp, over the SSP",
            _fmpy_ssp, orders=("jacobi",), fmi_versions=(2,), campaigns=False,
            initial_exchange=False),
+    # Ecos 0.7.2's fixed-step algorithm steps every FMU, then exchanges (Jacobi); it reads
+    # FMI 2.0 and 3.0 FMUs (not FMI 3.0 Enumerations: the choices are Int32). A run takes
+    # over the process's stdout for Ecos's log: one at a time, not in campaigns' threads.
+    Engine("ecos", "NTNU's Ecos (ecospy) over the SSP's FMUs, FMI 2.0 or 3.0", _ecos,
+           orders=("jacobi",), fmi_versions=(2, 3), campaigns=False, module="ecospy"),
 )}
 
 

@@ -1,6 +1,7 @@
 """`fxsmc build`: every FMU of every model (fxsmc.models): the pythonfmu FMU of its face,
 carrying the fxsmc package in its resources, and its C FMUs, FMI 2.0 and 3.0
-(fxsmc.fmi.native); the closed loop ClosedLoop.ssp (ssp/'s SSD and SSVs with those FMUs);
+(fxsmc.fmi.native); the closed loop ClosedLoop.ssp (ssp/'s SSD and SSVs with those FMUs) and
+ClosedLoop-fmi3.ssp (the same, its SSD running the FMI 3.0 FMUs);
 and the native engine's library for each platform (fxsmc.fmi.engine_library).
 
 Every archive is reproducible (fixed dates, sorted names): the wheel's build (setup.py) runs
@@ -20,8 +21,14 @@ from fxsmc.fmi import archive, native, ssp, systems
 DEFAULT_OUT = resources.CHECKOUT_OUT
 SSP_SOURCES = systems.CLOSED_LOOP.sources     # the SSD and the SSVs, from the source root
 SSP_FILE = systems.CLOSED_LOOP.file
+# The closed loop's SSPs by the kind of FMU their SSD runs: the FMI 2.0 C FMUs (any tool),
+# the FMI 3.0 ones.
+SSP_FILES = {ssp.SSD_KIND: SSP_FILE, "fmi3": "ClosedLoop-fmi3.ssp"}
 # Every system's SSP (ClosedLoop.ssp, TwoLinkArm.ssp): its sources and its FMUs.
 SYSTEMS = systems.SPECS
+# Every SSP `build` makes: (system, the FMU kind its SSD runs, file).
+SSPS = ([(s, ssp.SSD_KIND, s.file) for s in SYSTEMS]
+        + [(systems.CLOSED_LOOP, "fmi3", SSP_FILES["fmi3"])])
 
 
 def stderr_log(line):
@@ -42,7 +49,7 @@ def source_folders():
 def fmu_files():
     """The file names of every FMU `build` makes, and the SSP's."""
     return [m.fmu_file(kind) for m in models.MODELS for kind in models.KINDS] + \
-        [s.file for s in SYSTEMS]
+        [file for *_, file in SSPS]
 
 
 def ssp_key(spec):
@@ -87,10 +94,10 @@ def build(out=DEFAULT_OUT, log=print, platforms=None):
         log(line)
     built = build_python(out, log)
     built.update(native.build_native(out, log=log, targets=targets))
-    for spec in SYSTEMS:
-        log(f"build: {spec.file}")
-        built[ssp_key(spec)] = ssp.pack(out / spec.file, built,
-                                        resources.source(spec.sources), spec)
+    for spec, kind, file in SSPS:
+        log(f"build: {file}")
+        key = ssp_key(spec) if kind == ssp.SSD_KIND else Path(file).stem
+        built[key] = ssp.pack(out / file, built, resources.source(spec.sources), spec, kind)
     for name, lib in engine_library.build_all(out, log, targets).items():
         built[f"engine-{name}"] = lib
     return built

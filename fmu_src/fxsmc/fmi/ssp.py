@@ -15,9 +15,9 @@ set's files (example1-case1 in the single-link loop); choosing another set
 (--parameter-set NAME) rebinds them together. Where two components share names (the arm's
 two controllers) `read_set` qualifies each by its component, "controller1.lambda1"
 (fxsmc.fmi.systems). Choices (controller, disturbance, reference) are Integers 1..N in the
-FMI 2.0 FMUs (Enumerations in FMI 3.0) and ssv:Integer item values here
+FMI 2.0 FMUs (Int32 in FMI 3.0) and ssv:Integer item values here
 (fxsmc.parameters.Parameter.items): every engine applies those (libcosim ignores FMI 2.0
-Enumerations); OMSimulator's SSV reader applies only ssv:Real, ssv:Integer and
+Enumerations, Ecos FMI 3.0 ones); OMSimulator's SSV reader applies only ssv:Real, ssv:Integer and
 ssv:Boolean. The parameter's description carries the choice's name for the human reader.
 
 The system carries the fixed-step master and its step for libcosim (osp:FixedStepAlgorithm
@@ -46,7 +46,8 @@ DEFAULT_SET = CLOSED_LOOP.default_set
 # The components in the SSD's order, each one model (fxsmc.models), and the connections,
 # (from element, connector) -> (to element, connector), are each system's record
 # (fxsmc.fmi.systems; these two: the single-link loop's). The SSD runs their C FMI 2.0 FMUs
-# ("native"), so that the whole system needs no Python in any tool; the archive carries
+# ("native"), so that the whole system needs no Python in any tool (the SSD of
+# ClosedLoop-fmi3.ssp: their FMI 3.0 ones); the archive carries
 # every kind of every model, and `--controller-fmu` picks another kind for the controllers,
 # `--plant-fmu` for every other component.
 SSD_KIND = "native"
@@ -131,8 +132,10 @@ def _units(parent, names, tag):
         ET.SubElement(u, "ssc:BaseUnit", {k: str(e) for k, e in UNITS[name].items()})
 
 
-def ssd_document(parameter_set=None, step=1e-3, stop=10.0, spec=CLOSED_LOOP):
-    """The SSD of the system `spec`, binding `parameter_set` (default: its default set)."""
+def ssd_document(parameter_set=None, step=1e-3, stop=10.0, spec=CLOSED_LOOP,
+                 fmu_kind=SSD_KIND):
+    """The SSD of the system `spec` whose components run their FMUs of `fmu_kind`
+    (models.KINDS), binding `parameter_set` (default: its default set)."""
     parameter_set = parameter_set or spec.default_set
     root = ET.Element("ssd:SystemStructureDescription", {
         "xmlns:ssd": NS["ssd"], "xmlns:ssc": NS["ssc"], "xmlns:ssv": NS["ssv"],
@@ -144,7 +147,7 @@ def ssd_document(parameter_set=None, step=1e-3, stop=10.0, spec=CLOSED_LOOP):
     for comp, model in spec.components.items():
         c = ET.SubElement(elements, "ssd:Component", {
             "name": comp, "type": "application/x-fmu-sharedlibrary",
-            "source": f"resources/{model.fmu_file(SSD_KIND)}"})
+            "source": f"resources/{model.fmu_file(fmu_kind)}"})
         conns = ET.SubElement(c, "ssd:Connectors")
         for kind, specs in (("input", connected_inputs(comp, spec)), ("output", model.outputs)):
             for sig in specs:
@@ -219,15 +222,18 @@ def write_sources(directory, spec=CLOSED_LOOP):
         (directory / name).write_text(text)
 
 
-def pack(path, fmus, source_dir, spec=CLOSED_LOOP):
-    """The .ssp archive of the system `spec`: SSD and SSVs from source_dir at its root, every
-    built FMU (`fmus`: {file stem: path}) of its models under resources/. Entries get a
-    fixed date so that the same inputs give the same archive."""
+def pack(path, fmus, source_dir, spec=CLOSED_LOOP, kind=SSD_KIND):
+    """The .ssp archive of the system `spec`: SSD and SSVs from source_dir at its root (the
+    SSD made for `kind`'s FMUs when they are not source_dir's), every built FMU (`fmus`:
+    {file stem: path}) of its models under resources/. Entries get a fixed date so that the
+    same inputs give the same archive."""
     path = Path(path)
     with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
         for f in sorted(Path(source_dir).iterdir()):
             if f.suffix in (".ssd", ".ssv"):
-                z.writestr(zipfile.ZipInfo(f.name, (2026, 1, 1, 0, 0, 0)), f.read_bytes())
+                text = (ssd_document(spec=spec, fmu_kind=kind).encode() if f.name == SSD_NAME
+                        and kind != SSD_KIND else f.read_bytes())
+                z.writestr(zipfile.ZipInfo(f.name, (2026, 1, 1, 0, 0, 0)), text)
         files = {m.fmu_file(kind) for m in spec.components.values() for kind in models.KINDS
                  if Path(m.fmu_file(kind)).stem in fmus}
         for fmu in sorted(files):         # not z.write: it would store the file's mtime
