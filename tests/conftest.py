@@ -11,7 +11,7 @@ import pytest
 # program must be slow (and carry the program's mark when it has one), and require_tool(name)
 # fails a test that lacks the tool's mark.
 TOOL_MARKS = ("cross", "wine", "qemu", "valgrind", "sanitizers", "cmake", "omsimulator",
-              "libcosim")
+              "libcosim", "browser")
 
 # Fixtures whose setup builds or starts something: a test using one (directly or through
 # another fixture) is slow, with the marks listed. fmus: the FMUs and SSP (this file, and
@@ -37,6 +37,8 @@ def tool_mark(executable, args=()):
         return True, name[:4]
     if name in ("valgrind", "cmake", "OMSimulator"):
         return True, name.lower()
+    if name.startswith("chromium"):          # the app's tests drive it (Playwright)
+        return True, "browser"
     if name in TOOLCHAIN:
         return True, "sanitizers" if any("-fsanitize" in str(a) for a in args) else None
     return False, None

@@ -22,7 +22,8 @@ class UsageError(Exception):
 # The optional modules (fxsmc.extras) each command needs, checked before any work: without
 # them it ends in one line naming the extra, not after minutes of runs.
 NEEDS = {"sweep": ("distributed", "matplotlib"), "study": ("distributed", "matplotlib"),
-         "tune": ("distributed", "cma", "matplotlib"), "reproduce": ("matplotlib",)}
+         "tune": ("distributed", "cma", "matplotlib"), "reproduce": ("matplotlib",),
+         "app": ("dash", "plotly")}
 
 
 def _stderr(line):
@@ -406,6 +407,13 @@ def cmd_golden(args):
     print(f"wrote {len(scenarios.SCENARIOS)} reference traces to {args.out}")
 
 
+def cmd_app(args):
+    from fxsmc import app
+    if not 0 <= args.port <= 65535:
+        raise UsageError(f"--port {args.port}: must be in [0, 65535]")
+    app.serve(args.host, args.port, args.open)
+
+
 def _engine_help():
     """--engine's help: each engine's summary, from its record."""
     fmu = engines.names(lambda e: e.runs_fmus)
@@ -613,6 +621,14 @@ def build_parser():
     s.add_argument("--every", type=int, default=10, metavar="N",
                    help="keep every N-th control step (default 10)")
     s.set_defaults(func=cmd_golden)
+
+    s = sub.add_parser("app", help="the closed loop in the browser: every setting of the "
+                       "table, re-run on every change; pin, tune, downloads")
+    s.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1: "
+                   "this machine only)")
+    s.add_argument("--port", type=int, default=8050, help="port (default 8050; 0: a free one)")
+    s.add_argument("--open", action="store_true", help="open the page in the web browser")
+    s.set_defaults(func=cmd_app)
     return p
 
 

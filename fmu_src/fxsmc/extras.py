@@ -5,7 +5,8 @@ import importlib
 
 # module -> the extra of pyproject.toml that installs it
 EXTRA = {"matplotlib": "plots", "libcosimpy": "libcosim", "dask": "campaigns",
-         "distributed": "campaigns", "cma": "campaigns"}
+         "distributed": "campaigns", "cma": "campaigns", "dash": "app", "plotly": "app",
+         "playwright": "test"}
 
 
 class MissingExtra(ImportError):

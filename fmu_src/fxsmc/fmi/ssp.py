@@ -19,6 +19,7 @@ The system carries the fixed-step master and its step for libcosim (osp:FixedSte
 in the default experiment) and for OMSimulator (oms:FixedStepMaster on the system), both
 from the same step.
 """
+import io
 import os
 import tempfile
 import zipfile
@@ -181,18 +182,31 @@ def add_parameter_set(path, name, values):
         for f, text in files.items():
             (path / f).write_text(text)
         return list(files)
-    # Rewrite the archive without the old entries (a zip cannot replace a member in place),
-    # then swap it in: a reader never sees half an archive.
+    # Rewrite the archive (a zip cannot replace a member in place), then swap it in: a
+    # reader never sees half an archive.
     tmp = path.with_name(path.name + ".tmp")
-    with zipfile.ZipFile(path) as old, zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
+    tmp.write_bytes(with_parameter_set(path.read_bytes(), name, values))
+    os.replace(tmp, path)
+    _EXTRACTED.pop(str(path.resolve()), None)          # unpack the new one on next use
+    return list(files)
+
+
+def with_parameter_set(archive, name, values, bind=False):
+    """The bytes of the .ssp `archive` (bytes) with the parameter set `name` (`values`) in
+    it, replacing a set of that name. bind=True: its SSD binds that set and runs values'
+    step and stop, so that `fxsmc simulate --ssp` (any tool) runs it with no option."""
+    files = ssv_documents(name, values)
+    if bind:
+        files[SSD_NAME] = ssd_document(name, values["step"], values["stop"])
+    out = io.BytesIO()
+    with zipfile.ZipFile(io.BytesIO(archive)) as old, \
+            zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as z:
         for info in old.infolist():
             if info.filename not in files:
                 z.writestr(info, old.read(info.filename))
         for f, text in files.items():
             z.writestr(zipfile.ZipInfo(f, (2026, 1, 1, 0, 0, 0)), text)
-    os.replace(tmp, path)
-    _EXTRACTED.pop(str(path.resolve()), None)          # unpack the new one on next use
-    return list(files)
+    return out.getvalue()
 
 
 def write_sources(directory):

@@ -1,4 +1,5 @@
 """The three files of a run: trace.csv, metrics.json, plot.png — written whole or not at all."""
+import io
 import json
 import os
 
@@ -7,6 +8,18 @@ from fxsmc.engines.trace import COLUMNS
 from fxsmc.results import metrics, plots, traces
 
 FILES = ("trace.csv", "metrics.json", "plot.png")
+
+
+def trace_csv(trace):
+    """trace.csv's text: a header line, one row per control step."""
+    buf = io.StringIO()
+    traces.write_csv(buf, trace, COLUMNS)
+    return buf.getvalue()
+
+
+def metrics_json(m):
+    """metrics.json's text of the metrics `m` (fxsmc.results.metrics.compute)."""
+    return json.dumps(m, indent=2) + "\n"
 
 
 def write(out_dir, trace, values, title="", log=None):
@@ -27,10 +40,9 @@ def write(out_dir, trace, values, title="", log=None):
     final = {n: os.path.join(out_dir, n) for n in names}
     tmp = {n: os.path.join(out_dir, f".{n}.partial{os.path.splitext(n)[1]}") for n in final}
     try:
-        traces.write_csv(tmp["trace.csv"], trace, COLUMNS)
-        with open(tmp["metrics.json"], "w") as fh:
-            json.dump(m, fh, indent=2)
-            fh.write("\n")
+        for n, text in (("trace.csv", trace_csv(trace)), ("metrics.json", metrics_json(m))):
+            with open(tmp[n], "w") as fh:
+                fh.write(text)
         if "plot.png" in tmp:
             plots.trace_figure(tmp["plot.png"], trace, title)
         for n in final:

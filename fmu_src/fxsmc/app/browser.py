@@ -1,0 +1,123 @@
+"""The page in a real browser, for the tests, the benchmark and the README's screenshot:
+the server as `fxsmc app --port 0` in a subprocess, and a headless Chromium (Debian's
+`chromium`, as installed by .ci/run; Playwright cannot download its own here) driven by
+Playwright's Python API (the 'test' extra)."""
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+
+from fxsmc import extras, parameters
+from fxsmc.app import controls
+
+CHROMIUM = ("chromium", "chromium-browser")
+
+
+def chromium():
+    """The path of the Chromium to drive: $FXSMC_CHROMIUM, else chromium on PATH; None."""
+    return os.environ.get("FXSMC_CHROMIUM") or next(
+        (p for p in map(shutil.which, CHROMIUM) if p), None)
+
+
+class Server:
+    """`fxsmc app` on a free port of 127.0.0.1 in a subprocess; .url while it runs."""
+
+    def __enter__(self):
+        self.process = subprocess.Popen(
+            [sys.executable, "-m", "fxsmc.cli", "app", "--port", "0"],
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        line = self.process.stdout.readline()
+        found = re.search(r"http://\S+/", line)
+        if not found:
+            self.process.kill()
+            raise RuntimeError(f"fxsmc app did not start: {line}{self.process.stderr.read()}")
+        self.url = found.group(0)
+        return self
+
+    def __exit__(self, *exc):
+        self.process.terminate()
+        try:
+            self.process.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            self.process.kill()
+            self.process.wait()
+        self.process.stdout.close()
+        self.process.stderr.close()
+
+
+def launch(playwright, path=None):
+    """A headless Chromium at `path` (default chromium())."""
+    return playwright.chromium.launch(executable_path=path or chromium(), headless=True)
+
+
+def playwright():
+    """playwright.sync_api.sync_playwright() ('test' extra)."""
+    return extras.require("playwright.sync_api", "the browser tests and benchmark") \
+        .sync_playwright()
+
+
+# -- the page's parts, as a user finds them ------------------------------------------------
+def _id(kind, name):
+    return json.dumps({"name": name, "type": kind}, separators=(",", ":"))
+
+
+def field(page, name):
+    """The text field (or choice) of a row of the table."""
+    slid = name in controls.SPANS
+    return page.locator(f"[id='{_id('slider-field' if slid else 'field', name)}']")
+
+
+def message(page, name):
+    slid = name in controls.SPANS
+    return page.locator(f"[id='{_id('slider-message' if slid else 'message', name)}']")
+
+
+def slider(page, name):
+    """The handle of a row's slider (keyboard: arrows move it one step)."""
+    return page.locator(f"[id='{_id('slider', name)}'] [role='slider']")
+
+
+def open_page(page, url, timeout=60_000):
+    """Load the page and wait for its first run."""
+    page.goto(url)
+    page.wait_for_selector("#metric-IAE:not(:empty)", timeout=timeout)
+    page.wait_for_selector(".js-plotly-plot", timeout=timeout)
+    page.evaluate("""() => { const gd = document.querySelector('.js-plotly-plot');
+        window.fxsmcPlots = []; gd.on('plotly_afterplot',
+        () => window.fxsmcPlots.push(performance.now())); }""")
+
+
+def plots_drawn(page):
+    return page.evaluate("window.fxsmcPlots.length")
+
+
+def wait_redrawn(page, before, timeout=30_000):
+    """Wait until the plot has been redrawn since `before` (plots_drawn) and its run's
+    status is up; the time of that redraw (performance.now())."""
+    page.wait_for_function(f"window.fxsmcPlots.length > {before}", timeout=timeout)
+    return page.evaluate(f"window.fxsmcPlots[{before}]")
+
+
+def type_value(page, name, text):
+    """Type `text` into a row's field and commit it (Enter)."""
+    box = field(page, name)
+    box.fill(text)
+    box.press("Enter")
+
+
+def choose(page, name, choice):
+    """Pick `choice` in a row's drop-down."""
+    field(page, name).click()
+    page.get_by_role("option", name=choice, exact=True).click()
+
+
+def value_shown(page, name):
+    return parameters.lookup(name).parse(field(page, name).input_value())
+
+
+def curves(page):
+    """{name: (x, y) as lists} of the figure's curves, as plotly.js decoded and drew them."""
+    return page.evaluate("""() => Object.fromEntries(document.querySelector(
+        '.js-plotly-plot')._fullData.map(d => [d.name, [Array.from(d.x), Array.from(d.y)]]))""")

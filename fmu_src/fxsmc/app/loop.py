@@ -1,0 +1,225 @@
+"""The page's closed loop: its settings -> the library's run, metrics and bounds, the figure
+it draws and the files it offers. Nothing here is computed twice: the values are the table's
+(fxsmc.parameters), the runs fxsmc.engines', the metrics fxsmc.results.metrics', the bounds
+fxsmc.paper.bounds', the files fxsmc.results.output's and fxsmc.fmi.ssp's. All in memory."""
+import base64
+import functools
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from fxsmc import engines, parameters, scenarios
+from fxsmc.fmi import engine_library, ssp
+from fxsmc.paper import bounds
+from fxsmc.paper.sampled import check_parameters
+from fxsmc.results import metrics, output
+
+SET_NAME = "app"                # the parameter set the page's downloads carry
+DISPLAY_BUCKETS = 500           # a curve is drawn from the min and max of each bucket
+DISPLAY_NOTE = (f"The plots draw about {2 * DISPLAY_BUCKETS} points per curve (the min and "
+                f"the max of each of {DISPLAY_BUCKETS} time buckets: peaks and chattering "
+                "stay visible); the downloaded trace.csv has every control step.")
+
+
+def engine():
+    """The engine the page runs: native when its library is there, else inprocess (the same
+    trace, bit for bit)."""
+    return "native" if engine_library.available() else "inprocess"
+
+
+# -- where the settings come from ------------------------------------------------------------
+@functools.lru_cache(maxsize=1)
+def packaged_system():
+    """The packaged ClosedLoop.ssp, read once (its parameter sets, its step and stop)."""
+    return ssp.load(engines.built_ssp())
+
+
+def sources():
+    """{key: label} of what the page can start from: each scenario and each parameter set
+    of the packaged SSP."""
+    out = {f"scenario:{n}": f"scenario {n}: {text}" for n, (text, _) in
+           scenarios.SCENARIOS.items()}
+    out.update({f"set:{n}": f"SSP parameter set {n} (ClosedLoop.ssp)" for n in
+                packaged_system().parameter_sets})
+    return out
+
+
+def source_values(key):
+    """The resolved values of a source key of sources()."""
+    kind, _, name = key.partition(":")
+    if kind == "scenario":
+        return scenarios.values(name)
+    system = packaged_system()
+    base = ssp.read_set(system, name)
+    base.update(step=system.step, stop=system.stop)
+    return parameters.resolve(base)
+
+
+def parse(texts):
+    """({name: value}, {name: ParameterError text}) of the fields' texts {name: text}; the
+    values complete (resolved) only when there is no error."""
+    given, errors = {}, {}
+    for name, text in texts.items():
+        try:
+            given[name] = parameters.lookup(name).parse("" if text is None else str(text))
+        except parameters.ParameterError as exc:
+            errors[name] = str(exc)
+    return (parameters.resolve(given) if not errors else given), errors
+
+
+# -- one run ---------------------------------------------------------------------------------
+@dataclass
+class Run:
+    values: dict
+    trace: dict
+    metrics: dict
+    bounds: list
+    engine: str
+    seconds: float
+
+
+def run(values):
+    """One closed loop of resolved values (ParameterError for a combination the law refuses,
+    SimulationError when it diverges: the engines' messages say where)."""
+    check_parameters(values)
+    name = engine()
+    t0 = time.perf_counter()
+    trace = engines.run(values, name)
+    seconds = time.perf_counter() - t0
+    return Run(values, trace, metrics.compute(trace, values["sigma"]), run_bounds(values),
+               name, seconds)
+
+
+def run_bounds(values):
+    """Every theorem's bound for these values, as `fxsmc bounds` computes them."""
+    return bounds.compute(values, bounds.disturbance_bound(values))
+
+
+def files(values):
+    """{file name: bytes} the page offers for the run of `values`: trace.csv and
+    metrics.json as `fxsmc simulate` writes them, the parameter set as three SSVs, and
+    ClosedLoop.ssp (the packaged one) holding that set and binding it."""
+    r = run(values)
+    out = {"trace.csv": output.trace_csv(r.trace).encode(),
+           "metrics.json": output.metrics_json(r.metrics).encode()}
+    out.update({n: text.encode() for n, text in ssp.ssv_documents(SET_NAME, values).items()})
+    out["ClosedLoop.ssp"] = ssp.with_parameter_set(Path(engines.built_ssp()).read_bytes(),
+                                                   SET_NAME, values, bind=True)
+    return out
+
+
+def download_names():
+    return ["trace.csv", "metrics.json", *ssp.ssv_documents(SET_NAME, parameters.DEFAULTS),
+            "ClosedLoop.ssp"]
+
+
+# -- what the page draws -----------------------------------------------------------------------
+def decimate(t, y, buckets=DISPLAY_BUCKETS):
+    """(t, y) at the min and the max of each of `buckets` equal runs of samples, in time
+    order, plus the first and last sample: what a plot of every sample would show."""
+    n = len(t)
+    size = n // buckets
+    if size < 3:
+        return t, y
+    k = size * buckets
+    blocks = y[:k].reshape(buckets, size)
+    start = np.arange(buckets) * size
+    keep = np.concatenate(([0, n - 1], start + blocks.argmin(1), start + blocks.argmax(1),
+                           np.arange(k, n)))
+    keep = np.unique(keep)
+    return t[keep], y[keep]
+
+
+def _array(x):
+    """An array as plotly.js reads it typed (base64 float32): a quarter of JSON's bytes."""
+    return {"dtype": "f4", "bdata": base64.b64encode(
+        np.ascontiguousarray(x, dtype="<f4").tobytes()).decode()}
+
+
+# panel (1-based), column, label, colour
+CURVES = ((1, "e1", "e1 = q - q_r [rad]", "#1f77b4"), (1, "e2", "e2 = q' - q_r' [rad/s]",
+                                                       "#ff7f0e"),
+          (2, "S", "S", "#2ca02c"), (3, "u", "u [N m]", "#d62728"),
+          (4, "d", "d [N m]", "#000000"), (4, "d_hat", "d_hat", "#ff7f0e"))
+PANELS = ("e1, e2", "S", "u [N m]", "d, d_hat")
+
+
+def _curves(trace, prefix="", pinned=False):
+    out = []
+    for panel, col, label, colour in CURVES:
+        t, y = decimate(trace["time"], trace[col])
+        axis = "" if panel == 1 else str(panel)
+        out.append({"type": "scatter", "mode": "lines", "name": prefix + label,
+                    "x": _array(t), "y": _array(y), "xaxis": "x" + axis, "yaxis": "y" + axis,
+                    "legendgroup": "pinned" if pinned else "run",
+                    "line": {"color": "#999999" if pinned else colour, "width": 1.2,
+                             "dash": "dot" if pinned else ("dash" if col == "d_hat" else
+                                                           "solid")}})
+    return out
+
+
+def _limit_lines(values):
+    """The actuator limit on the u panel (the controller's u_max, the plant's actuator
+    limit) and the band |S| <= sigma of Theorem 3.6 on the S panel."""
+    shapes = [{"type": "line", "xref": "x2 domain", "x0": 0, "x1": 1, "yref": "y2",
+               "y0": s * values["sigma"], "y1": s * values["sigma"],
+               "line": {"color": "#2ca02c", "width": 1, "dash": "dot"}} for s in (-1, 1)]
+    for name, colour in (("u_max", "#d62728"), ("actuator_u_max", "#9467bd")):
+        if values[name] > 0:
+            shapes += [{"type": "line", "xref": "x3 domain", "x0": 0, "x1": 1, "yref": "y3",
+                        "y0": s * values[name], "y1": s * values[name],
+                        "line": {"color": colour, "width": 1, "dash": "dash"}}
+                       for s in (-1, 1)]
+    return shapes
+
+
+def figure(current, pinned=None):
+    """The page's plotly figure (a plain dict: no validation pass) of a Run, with a pinned
+    Run drawn under it."""
+    data = (_curves(pinned.trace, "pinned: ", True) if pinned else []) + _curves(current.trace)
+    gap, height = 0.04, 0.25
+    layout = {"height": 760, "margin": {"l": 60, "r": 10, "t": 10, "b": 40},
+              "uirevision": "keep", "legend": {"x": 1.01, "y": 1},
+              "shapes": _limit_lines(current.values), "annotations": []}
+    for i, title in enumerate(PANELS, start=1):
+        top = 1 - (i - 1) * height
+        suffix = "" if i == 1 else str(i)
+        layout["xaxis" + suffix] = {"anchor": "y" + suffix, "domain": [0, 1],
+                                    "matches": None if i == 1 else "x",
+                                    "showticklabels": i == len(PANELS),
+                                    "title": {"text": "time [s]"} if i == len(PANELS) else {}}
+        layout["yaxis" + suffix] = {"anchor": "x" + suffix, "title": {"text": title},
+                                    "domain": [top - height + gap, top]}
+    layout["xaxis"].pop("matches")
+    return {"data": data, "layout": layout}
+
+
+# -- what the page writes under the plots ------------------------------------------------------
+# metric key -> label, format of its value
+METRICS = (("IAE", "IAE = ∫|e1| dt", "{:.6g}"), ("ISE", "ISE = ∫e1² dt", "{:.6g}"),
+           ("peak_u", "peak |u| [N m]", "{:.6g}"), ("u_total_variation", "TV(u)", "{:.6g}"))
+
+
+def metric_labels():
+    """[(key, label)] of the metrics the page shows, in its order."""
+    rows = [(k, label) for k, label, _ in METRICS]
+    rows += [(f"settling_{b:g}", f"settling time, |e1| <= {b:g} [s]") for b in metrics.BANDS]
+    return rows + [("reach_time_S", "reach time, |S| <= sigma [s]")]
+
+
+def metric_texts(m):
+    """{key: text} of a run's metrics (metric_labels' keys)."""
+    out = {k: fmt.format(m[k]) for k, _, fmt in METRICS}
+    for band, t in m["settling_time"].items():
+        out[f"settling_{band}"] = "not settled" if t is None else f"{t:.6g}"
+    t = m["reach_time_S"]
+    out["reach_time_S"] = "not reached" if t is None else f"{t:.6g}"
+    return out
+
+
+def bound_rows(rows):
+    """[(name, theorem, text, meaning)] as `fxsmc bounds` prints them."""
+    return [(b.name, b.theorem, f"{b.value:.4f} s" if b.guaranteed else
+             "not guaranteed: needs " + "; ".join(b.failed()), b.meaning) for b in rows]
