@@ -228,21 +228,22 @@ def test_twenty_browser_sessions_at_once_each_get_their_own_run(chrome, server):
     contexts = [chrome.new_context() for _ in range(n)]
     try:
         pages = [c.new_page() for c in contexts]
+        for p in pages:                         # all load at once
+            p.goto(server.url, wait_until="commit")
         for p in pages:
-            p.goto(server.url)
-        for p in pages:
-            browser.open_page(p, server.url)
-        q0s = [-1.5 + 0.1 * i for i in range(n)]
-        drawn = [browser.plots_drawn(p) for p in pages]
+            browser.open_page(p, None, timeout=300_000)
+        q0s = [round(0.1 * i - 2.05, 2) for i in range(n)]     # none is the default -1
         for p, q0 in zip(pages, q0s):           # every session changes before any is read
             browser.type_value(p, "q0", repr(q0))
-        for p, q0, d in zip(pages, q0s, drawn):
-            browser.wait_redrawn(p, d, timeout=120_000)
+        for p, q0 in zip(pages, q0s):
             p.wait_for_function(
                 f"document.querySelector('#metric-IAE').innerText == "
                 f"'{library_metrics(q0=q0)['IAE']:.6g}'", timeout=120_000)
             assert metric_cells(p) == expected_cells(library_metrics(q0=q0))
             assert browser.value_shown(p, "q0") == q0
+            trace = engines.run(scenarios.values("example1-case1", q0=q0), "inprocess")
+            assert browser.curves(p)["u [N m]"][1] == list(
+                loop.decimate(trace["time"], trace["u"])[1].astype(np.float32))
     finally:
         for c in contexts:
             c.close()

@@ -1,4 +1,4 @@
-"""The package's floors (README, layout): cli and fmus over campaigns over results over
+"""The package's floors (README, layout): cli and fmus over app over campaigns over results over
 engines over fmi over models over paper, all over the base modules (parameters, scenarios,
 resources, extras, and the package's __version__). Nothing lower imports anything higher, not even lazily inside a
 function, so each floor can be read, tested and changed without the ones above it."""
@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "fmu_src" / "fxsmc"
-FLOORS = ("paper", "models", "fmi", "engines", "results", "campaigns", "cli", "fmus")
+FLOORS = ("paper", "models", "fmi", "engines", "results", "campaigns", "app", "cli", "fmus")
 BASE = ("__init__", "parameters", "scenarios", "resources", "extras")
 IMPORT = re.compile(r"^\s*from fxsmc(?:\.(\w+))? import (\w+)", re.M)
 

@@ -80,8 +80,9 @@ def slider(page, name):
 
 
 def open_page(page, url, timeout=60_000):
-    """Load the page and wait for its first run."""
-    page.goto(url)
+    """Load the page (url None: it is loading) and wait for its first run."""
+    if url is not None:
+        page.goto(url)
     page.wait_for_selector("#metric-IAE:not(:empty)", timeout=timeout)
     page.wait_for_selector(".js-plotly-plot", timeout=timeout)
     page.evaluate("""() => { const gd = document.querySelector('.js-plotly-plot');
