@@ -3,7 +3,6 @@ number the page shows is checked against the library's own run of the same setti
 the files it offers against what `fxsmc simulate` writes."""
 import io
 import json
-import threading
 import zipfile
 from contextlib import redirect_stdout
 
@@ -13,7 +12,7 @@ import pytest
 from fxsmc import cli, engines, parameters, scenarios
 from fxsmc.app import browser, controls, loop
 from fxsmc.fmi import engine_library, ssp
-from fxsmc.results import metrics as metrics_module, output
+from fxsmc.results import metrics as metrics_module
 
 pytestmark = [pytest.mark.slow, pytest.mark.browser]
 from conftest import require_tool  # noqa: E402
@@ -82,7 +81,7 @@ def test_the_page_shows_every_row_of_the_table_and_the_library_run(page):
     for p in parameters.TABLE:
         assert field(page, p.name).count() == 1, p.name
     assert page.locator(".row").count() == len(parameters.TABLE)
-    assert page.inner_text(f"#{'status'}").startswith("ran 10001 control steps of 0.001 s "
+    assert page.inner_text("#status").startswith("ran 10001 control steps of 0.001 s "
                                                        "on the native engine")
     assert metric_cells(page) == expected_cells(library_metrics())
     # the bounds as `fxsmc bounds` prints them
@@ -236,14 +235,18 @@ def test_twenty_browser_sessions_at_once_each_get_their_own_run(chrome, server):
         for p, q0 in zip(pages, q0s):           # every session changes before any is read
             browser.type_value(p, "q0", repr(q0))
         for p, q0 in zip(pages, q0s):
+            p.bring_to_front()                  # a page in the background draws late
             p.wait_for_function(
                 f"document.querySelector('#metric-IAE').innerText == "
                 f"'{library_metrics(q0=q0)['IAE']:.6g}'", timeout=120_000)
             assert metric_cells(p) == expected_cells(library_metrics(q0=q0))
             assert browser.value_shown(p, "q0") == q0
             trace = engines.run(scenarios.values("example1-case1", q0=q0), "inprocess")
-            assert browser.curves(p)["u [N m]"][1] == list(
-                loop.decimate(trace["time"], trace["u"])[1].astype(np.float32))
+            u = [float(x) for x in loop.decimate(trace["time"], trace["u"])[1].astype(np.float32)]
+            p.wait_for_function("u => { const d = document.querySelector('.js-plotly-plot')"
+                                "._fullData.find(c => c.name == 'u [N m]'); return d && "
+                                "d.y.length == u.length && d.y.every((x, i) => x == u[i]); }",
+                                arg=u, timeout=60_000)
     finally:
         for c in contexts:
             c.close()

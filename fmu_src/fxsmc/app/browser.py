@@ -8,6 +8,7 @@ import re
 import shutil
 import subprocess
 import sys
+import tempfile
 
 from fxsmc import extras, parameters
 from fxsmc.app import controls
@@ -25,14 +26,17 @@ class Server:
     """`fxsmc app` on a free port of 127.0.0.1 in a subprocess; .url while it runs."""
 
     def __enter__(self):
+        # its log to a file, not a pipe: a pipe nobody reads would block the server once full
+        self.log = tempfile.TemporaryFile(mode="w+")
         self.process = subprocess.Popen(
             [sys.executable, "-m", "fxsmc.cli", "app", "--port", "0"],
-            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            stdout=subprocess.PIPE, stderr=self.log, text=True)
         line = self.process.stdout.readline()
         found = re.search(r"http://\S+/", line)
         if not found:
             self.process.kill()
-            raise RuntimeError(f"fxsmc app did not start: {line}{self.process.stderr.read()}")
+            self.process.wait()
+            raise RuntimeError(f"fxsmc app did not start: {line}{self.server_log()}")
         self.url = found.group(0)
         return self
 
@@ -44,7 +48,12 @@ class Server:
             self.process.kill()
             self.process.wait()
         self.process.stdout.close()
-        self.process.stderr.close()
+        self.log.close()
+
+    def server_log(self):
+        """What the server wrote on stderr so far."""
+        self.log.seek(0)
+        return self.log.read()
 
 
 def launch(playwright, path=None):
@@ -84,7 +93,7 @@ def open_page(page, url, timeout=60_000):
     if url is not None:
         page.goto(url)
     page.wait_for_selector("#metric-IAE:not(:empty)", timeout=timeout)
-    page.wait_for_selector(".js-plotly-plot", timeout=timeout)
+    page.wait_for_selector(".js-plotly-plot", state="attached", timeout=timeout)
     page.evaluate("""() => { const gd = document.querySelector('.js-plotly-plot');
         window.fxsmcPlots = []; gd.on('plotly_afterplot',
         () => window.fxsmcPlots.push(performance.now())); }""")
