@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-ALL_EXTRAS = ("matplotlib", "dask", "distributed", "cma", "libcosimpy")
+ALL_EXTRAS = ("matplotlib", "dask", "distributed", "cma", "libcosimpy", "dash", "plotly")
 
 # Runs each argv of argv.json through fxsmc.cli.main in this one process (one start-up for
 # all), with `blocked` refused at import; prints [[exit code, stdout, stderr], ...].
