@@ -92,7 +92,9 @@ def test_the_page_shows_every_row_of_the_table_and_the_library_run(page):
         if b["guaranteed"]:
             assert shown == f"{b['value']:.4f} s"
         else:
-            assert shown.startswith("not guaranteed: needs ")
+            assert shown == "not guaranteed: needs " + "; ".join(
+                c["condition"] for c in b["conditions"] if not c["holds"])
+        assert page.inner_text(f"#meaning-{b['name']}") == b["meaning"]
     # a log slider for a gain whose span is decades, a linear one for the initial state
     assert controls.log_scale("lambda1") and not controls.log_scale("q0")
 
@@ -116,6 +118,11 @@ def test_a_slider_reruns_the_loop_to_the_numbers_of_fxsmc_simulate(page, tmp_pat
     m = json.loads(text)
     assert metric_cells(page) == expected_cells(m)
     assert metric_cells(page) != expected_cells(library_metrics())
+    # the bounds follow the settings: T_max's meaning names sigma + lambda1*Phi(sigma)
+    from fxsmc.paper import bounds
+    moved = scenarios.values("example1-case1", lambda1=lam)
+    for b in bounds.compute(moved, bounds.disturbance_bound(moved)):
+        assert page.inner_text(f"#meaning-{b.name}") == b.meaning
     # the plotted e1 is the library trace's, decimated (float32 for display)
     values = scenarios.values("example1-case1", lambda1=lam)
     trace = engines.run(values, "inprocess")

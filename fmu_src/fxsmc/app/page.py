@@ -289,6 +289,7 @@ def _callbacks(app, dash, bound_names):
                     metrics=[Output(cell("metric", k), "children") for k in metric_keys],
                     pinned=[Output(cell("pinned", k), "children") for k in metric_keys],
                     bounds=[Output(f"bound-{n}", "children") for n in bound_names],
+                    meanings=[Output(f"meaning-{n}", "children") for n in bound_names],
                     status=Output("status", "children"),
                     status_class=Output("status", "className"), run=Output("run", "data")),
         inputs=dict(plain=Input(every[0], "value"), slid=Input(every[1], "value"),
@@ -299,7 +300,8 @@ def _callbacks(app, dash, bound_names):
         texts.update({o["id"]["name"]: v for o, v in zip(ctx.inputs_list[1], slid)})
         kept = dict(figure=no_update, metrics=[no_update] * len(metric_keys),
                     pinned=[no_update] * len(metric_keys),
-                    bounds=[no_update] * len(bound_names), status_class="status error",
+                    bounds=[no_update] * len(bound_names),
+                    meanings=[no_update] * len(bound_names), status_class="status error",
                     run=no_update)
         try:
             values, errors = loop.parse(texts)
@@ -320,12 +322,13 @@ def _callbacks(app, dash, bound_names):
         except Exception as exc:
             LOG.exception("the run failed")
             return dict(kept, status=f"the run failed: {_line(exc)}")
-        mine = loop.metric_texts(current.metrics)
+        mine, rows = loop.metric_texts(current.metrics), loop.bound_rows(current.bounds)
         theirs = loop.metric_texts(shown.metrics) if shown else {}
         return dict(figure=loop.figure(current, shown),
                     metrics=[mine[k] for k in metric_keys],
                     pinned=[theirs.get(k, "") for k in metric_keys],
-                    bounds=[text for _, _, text, _ in loop.bound_rows(current.bounds)],
+                    bounds=[text for _, _, text, _ in rows],
+                    meanings=[meaning for _, _, _, meaning in rows],
                     status=_run_status(current), status_class="status ok",
                     run={"values": values})
 
