@@ -78,9 +78,9 @@ def library_metrics(**changes):
 
 
 def test_the_page_shows_every_row_of_the_table_and_the_library_run(page):
-    for p in parameters.TABLE:
+    for p in loop.rows():
         assert field(page, p.name).count() == 1, p.name
-    assert page.locator(".row").count() == len(parameters.TABLE)
+    assert page.locator(".row").count() == len(loop.rows()) == 57
     assert page.inner_text("#status").startswith("ran 10001 control steps of 0.001 s "
                                                        "on the native engine")
     assert metric_cells(page) == expected_cells(library_metrics())

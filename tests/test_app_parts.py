@@ -47,7 +47,7 @@ def test_slider_scales_and_values():
 
 def test_fields_parse_to_the_tables_values_and_messages():
     values = scenarios.values("example1-case1")
-    texts = {p.name: controls.text_of(p, values[p.name]) for p in parameters.TABLE}
+    texts = {p.name: controls.text_of(p, values[p.name]) for p in loop.rows()}
     parsed, errors = loop.parse(texts)
     assert errors == {} and parsed == values
     texts.update(sigma="1.5", k3="fast", controller="pid")

@@ -18,7 +18,7 @@ from fxsmc.engines.trace import COLUMNS
 from fxsmc.models import FMI_VERSION, KINDS
 from test_native_plant import assert_same_trace
 
-FMU_ENGINES = "(--engine fmpy, libcosim or omsimulator)"
+FMU_ENGINES = "(--engine fmpy, libcosim, omsimulator or fmpy-ssp)"
 # (engine, request) -> the line its record refuses it with
 REFUSED = [
     ("inprocess", dict(order="jacobi"), f"--order jacobi needs an FMU engine {FMU_ENGINES}"),
@@ -74,7 +74,7 @@ def test_check_accepts_exactly_what_the_record_declares(name):
 
 def test_an_unknown_engine_is_one_engine_error():
     with pytest.raises(EngineError, match=r"unknown engine 'nope' \(one of: inprocess, "
-                                          r"native, fmpy, libcosim, omsimulator\)"):
+                                          r"native, fmpy, libcosim, omsimulator, fmpy-ssp\)"):
         engines.get("nope")
     with pytest.raises(EngineError, match="unknown engine 'nope'"):
         engines.run({}, "nope")
@@ -104,8 +104,9 @@ def test_the_cli_choices_are_the_registry():
     p = build_parser()
     assert list(_option(p, "simulate", "engine").choices) == list(engines.ENGINES)
     assert list(_option(p, "simulate", "order").choices) == list(ORDERS)
-    for dest in ("controller_fmu", "plant_fmu"):
-        assert list(_option(p, "simulate", dest).choices) == list(KINDS)
+    assert list(_option(p, "simulate", "plant_fmu").choices) == list(KINDS)
+    # the controller: a kind or the path of the user's FMU (the engine's check reads it)
+    assert _option(p, "simulate", "controller_fmu").metavar == "|".join(KINDS) + "|PATH"
     for command in ("sweep", "study", "tune"):
         assert list(_option(p, command, "engine").choices) == engines.campaign_engines()
     help_text = _option(p, "simulate", "engine").help
@@ -140,9 +141,16 @@ VALUES = scenarios.values("example1-case1", stop=0.05)
 
 @pytest.fixture(scope="module")
 def reference(fmus):
-    """The in-process trace, and our fmpy master's in Jacobi order over the SSD's FMUs."""
+    """The in-process trace, our fmpy master's in Jacobi order over the SSD's FMUs, and the
+    same with every input 0 at the first step (from t = h: a runner without initial
+    exchange, fxsmc.engines.fmpy_ssp)."""
+    from fxsmc.engines import fmpy_master
+    from fxsmc.fmi import ssp
+    cold = fmpy_master.run(VALUES, ssp.load(fmus["ClosedLoop"]), "jacobi",
+                           initial_exchange=False)
     return inprocess.run(VALUES), engines.run(VALUES, "fmpy", order="jacobi",
-                                              ssp=fmus["ClosedLoop"])
+                                              ssp=fmus["ClosedLoop"]), \
+        {c: x[1:] for c, x in cold.items()}
 
 
 @pytest.mark.parametrize("name, order, kind", ACCEPTED)
@@ -150,9 +158,14 @@ def test_every_accepted_request_runs_and_equals_the_inprocess_trace(fmus, refere
                                                                     order, kind):
     if name == "omsimulator":
         require_tool("OMSimulator", find=omsimulator.find)
-    gauss_seidel, jacobi = reference
+    gauss_seidel, jacobi, cold = reference
     trace = engines.run(VALUES, name, order=order, ssp=fmus["ClosedLoop"],
                         controller_fmu=kind, plant_fmu=kind)
+    if not engines.get(name).initial_exchange:          # test_fmpy_ssp: to 2.9e-12
+        assert len(trace["time"]) == 50
+        for c in COLUMNS:
+            np.testing.assert_allclose(trace[c], cold[c], rtol=1e-9, atol=1e-9, err_msg=c)
+        return
     assert len(trace["time"]) == 51
     if not engines.get(name).runs_fmus:                 # test_native_plant: bit for bit
         assert_same_trace(trace, gauss_seidel)
@@ -171,3 +184,22 @@ def test_every_accepted_request_runs_and_equals_the_inprocess_trace(fmus, refere
         assert np.max(np.abs(trace["e1"] - gauss_seidel["e1"])) < 5e-3
         for c in COLUMNS:
             np.testing.assert_allclose(trace[c], jacobi[c], rtol=1e-9, atol=1e-9, err_msg=c)
+
+
+@pytest.mark.parametrize("options,message", [
+    (["--engine", "fmpy", "--controller-fmu", "missing.fmu"],
+     "--controller-fmu missing.fmu: no such file"),
+    (["--engine", "inprocess", "--controller-fmu", "mine.fmu"],
+     "--controller-fmu needs an FMU engine"),
+    (["--engine", "fmpy", "--plant-fmu", "mine.fmu"],
+     "argument --plant-fmu: invalid choice: 'mine.fmu'"),
+    (["--engine", "fmpy", "--controller-fmu", "nativ"],
+     "unknown FMU kind (one of: python, native, fmi3 or the path of an .fmu)"),
+])
+def test_a_controller_fmu_path_is_checked_before_anything_runs(tmp_path, capsys, options,
+                                                              message):
+    code = main(["simulate", "--scenario", "example1-case1", *options, "--out",
+                 str(tmp_path / "run")])
+    err = capsys.readouterr().err
+    assert code == 2 and message in err and err.count("\n") == 1
+    assert not (tmp_path / "run").exists()

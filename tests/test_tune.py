@@ -179,3 +179,19 @@ def test_measured_times_of_a_guaranteed_setting():
     tr = simulate.run(values)
     assert rows["t_r"][1] == metrics.settling_time(tr["time"], tr["S"], values["sigma"])
     assert rows["T_max"][1] >= rows["t_r + t_s"][1]
+
+
+@pytest.mark.slow
+def test_cli_tune_of_a_scenario_writes_only_into_out(tmp_path, capsys):
+    """With --scenario (no SSP named) the set 'best' goes into a copy in --out; the
+    packaged ClosedLoop.ssp (build/out's in a checkout) is not rewritten."""
+    import zipfile
+    from fxsmc import engines
+    packaged = engines.built_ssp(log=lambda s: None)
+    out = tmp_path / "t"
+    assert main(["tune", "--scenario", "example1-case1", "--set", "stop=0.2", "--budget", "8",
+                 "--workers", "1", "--out", str(out)]) == 0
+    capsys.readouterr()
+    for path, has_best in ((out / "ClosedLoop.ssp", True), (packaged, False)):
+        with zipfile.ZipFile(path) as z:
+            assert ("best.controller.ssv" in z.namelist()) == has_best, path

@@ -23,10 +23,12 @@ from fxsmc.fmi import archive, build, engine_library, platforms
 ROOT = Path(__file__).resolve().parents[1]
 REF = ROOT / "tests" / "reference"
 WHEEL = "fxsmc-0.1.0-py3-none-any.whl"
-GOLDEN = REF / "example1-case1.csv"
+GOLDEN = REF / "example1-case1.csv.gz"
 # engine -> its default order, whose tolerance file it is checked with (the Jacobi
 # engines' trace lags by one step)
-ENGINES = {e.name: e.default_order for e in engines.ENGINES.values()}
+# engine -> the tolerances file of its kind of master (tests/reference/tolerances-*.json)
+ENGINES = {e.name: e.default_order if e.initial_exchange else "no-initial-exchange"
+           for e in engines.ENGINES.values()}
 # binaries/ folders each kind of FMU carries (pythonfmu ships its own linux64 and win64)
 FOLDERS = {"native": ("linux64", "win64"),
            "fmi3": ("x86_64-linux", "x86_64-windows", "aarch64-linux"),
@@ -240,7 +242,7 @@ def test_every_engine_of_the_installed_wheel_matches_the_golden_trace(venv, engi
     assert "0 outside" in check.stdout
     # negative control: the same check fails against another scenario's golden trace
     wrong = _fxsmc(venv, "validate", out / "trace.csv", "--reference",
-                   REF / "example1-case2.csv", "--tolerances", tolerances)
+                   REF / "example1-case2.csv.gz", "--tolerances", tolerances)
     assert wrong.returncode == 1 and " 0 outside" not in wrong.stdout
 
 
@@ -299,6 +301,16 @@ def test_a_missing_prebuilt_file_is_one_line(venv):
             os.replace(hidden, prebuilt / file)
         assert run.returncode == 1
         assert run.stderr.count("\n") == 1 and says in run.stderr, run.stderr
+
+
+@pytest.mark.slow
+def test_validate_fmu_finds_the_golden_traces_in_the_installed_wheel(venv):
+    """The golden traces and tolerance files are in the wheel (fxsmc/data/tests/reference)."""
+    fmu = _installed(venv) / "data" / "prebuilt" / models.CONTROLLER.fmu_file("native")
+    run = _fxsmc(venv, "validate-fmu", fmu, "--scenarios", "example1-case1", "--out",
+                 venv[2] / "validate-fmu")
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert "validate-fmu: 2 of 2 runs within tolerance" in run.stdout
 
 
 @pytest.mark.slow

@@ -36,13 +36,16 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _set_pairs(pairs):
-    """--set NAME=VALUE ... -> {name: parsed value}, each checked against the table."""
+    """--set NAME=VALUE ... -> {name: parsed value}, each checked against the table. NAME
+    may be qualified by a component of a system whose components share names,
+    COMPONENT.NAME (the arm's controller1.lambda1)."""
     out = {}
     for pair in pairs or ():
         name, eq, text = pair.partition("=")
         if not eq:
             raise UsageError(f"--set {pair!r}: expected NAME=VALUE")
-        out[name.strip()] = parameters.lookup(name.strip()).parse(text.strip())
+        row = parameters.lookup(name.strip().rpartition(".")[2])
+        out[name.strip()] = row.parse(text.strip())
     return out
 
 
@@ -60,11 +63,33 @@ def _values(args):
         base = ssp.read_set(system, args.parameter_set)
         base.update(step=system.step, stop=system.stop)
         base.update(changes)
-        values = parameters.resolve(base)
+        values = system.spec.resolve(base)
     else:
+        if any("." in name for name in changes):
+            raise UsageError("--set COMPONENT.NAME goes with --ssp of a system whose "
+                             "components share names (TwoLinkArm.ssp)")
         values = scenarios.values(args.scenario, **changes)
-    check_parameters(values)
+    _check_parameters(values)
     return values
+
+
+def _check_parameters(values):
+    from fxsmc.fmi import systems
+    if systems.of_values(values).per_component:
+        from fxsmc.engines import inprocess_arm
+        inprocess_arm.check_parameters(values)
+    else:
+        check_parameters(values)
+
+
+def _laws(values):
+    """The control law(s) of a run, for titles: 'proposed', or 'li / proposed' per joint."""
+    from fxsmc.fmi import systems
+    spec = systems.of_values(values)
+    if not spec.per_component:
+        return values["controller"]
+    return " / ".join(systems.value(values, c, "controller") for c, m in
+                      spec.components.items() if m.name == "FixedTimeSMC")
 
 
 def _progress(label):
@@ -90,18 +115,27 @@ def cmd_simulate(args):
     if args.ssp and not os.path.exists(args.ssp):
         raise UsageError(f"--ssp {args.ssp}: no such file")
     values = _values(args)
+    if values.get("system") and not engine.runs_fmus and engine.name != "inprocess":
+        raise UsageError(f"--engine {engine.name} runs the single-link loop only; "
+                         f"{values['system']}: --engine inprocess or an FMU engine")
     label = args.scenario or args.parameter_set or os.path.basename(args.ssp)
     trace = engine.run(values, progress=_progress(label), order=order,
                        wire_u_applied=not args.no_u_applied, ssp=args.ssp,
                        controller_fmu=args.controller_fmu, plant_fmu=args.plant_fmu)
-    title = f"{label} ({values['controller']}, engine {engine.name}"
+    title = f"{label} ({_laws(values)}, engine {engine.name}"
     if engine.runs_fmus:
         title += (f", {order}, {args.controller_fmu or 'native'} controller FMU, "
                   f"{args.plant_fmu or 'native'} plant FMUs")
     title += ")"
-    m, written = results.write(args.out, trace, values, title, log=_stderr)
-    print(f"{label}: IAE {m['IAE']:.4f}  ISE {m['ISE']:.4f}  peak |u| "
-          f"{m['peak_u']:.2f}  -> {args.out}/{', '.join(written)}")
+    fmus = None
+    if engine.runs_fmus:                  # metrics.json names each FMU file that ran
+        from fxsmc.results import validate_fmu
+        fmus = validate_fmu.identities(args.ssp, args.controller_fmu, args.plant_fmu)
+    m, written = results.write(args.out, trace, values, title, log=_stderr, fmus=fmus)
+    per_joint = {"": m} if "IAE" in m else {f"{j}: ": x for j, x in m.items() if j != "fmus"}
+    print(f"{label}: " + "; ".join(f"{j}IAE {x['IAE']:.4f}  ISE {x['ISE']:.4f}  peak |u| "
+                                   f"{x['peak_u']:.2f}" for j, x in per_joint.items())
+          + f"  -> {args.out}/{', '.join(written)}")
 
 
 def cmd_scenarios(args):
@@ -126,13 +160,39 @@ def cmd_scenarios(args):
 
 
 def cmd_bounds(args):
+    if args.parameter_set and not args.ssp:
+        raise UsageError("--parameter-set goes with --ssp")
     values = _values(args)
+    if values.get("system"):
+        return _joint_bounds(args, values)
+    if args.v_max is not None or args.qd_max is not None:
+        raise UsageError("--v-max and --qd-max go with --ssp TwoLinkArm.ssp")
     rows = bounds.compute(values, bounds.disturbance_bound(values), args.d_tilde_max)
     if args.json:
         print(json.dumps([b.as_dict() for b in rows], indent=2))
         return
+    _print_bounds(rows)
+
+
+def _joint_bounds(args, values):
+    """`fxsmc bounds` of the two-link arm: each joint's lumped disturbance bound, then its
+    controller's bounds (fxsmc.campaigns.arm.joint_bounds)."""
+    from fxsmc.campaigns import arm
+    joints = arm.joint_bounds(values, args.d_tilde_max, args.v_max, args.qd_max)
+    if args.json:
+        print(json.dumps([{"joint": j, "lumped_disturbance_bound": d, "why": why,
+                           "bounds": [b.as_dict() for b in rows]}
+                          for j, d, why, rows in joints], indent=2))
+        return
+    for j, d, why, rows in joints:
+        shown = "unknown" if d is None else f"{d:.4g} rad/s2"
+        print(f"joint {j}: lumped disturbance |delta{j}| <= {shown} ({why})")
+        _print_bounds(rows, "  ")
+
+
+def _print_bounds(rows, indent=""):
     for b in rows:
-        head = f"{b.name:6s} {b.theorem:16s}"
+        head = f"{indent}{b.name:6s} {b.theorem:16s}"
         if b.guaranteed:
             print(f"{head} {b.value:8.4f} s   {b.meaning}")
         else:
@@ -198,6 +258,9 @@ def cmd_validate(args):
                                     t.time)
     except validate.InputError as exc:
         raise UsageError(str(exc)) from None
+    except validate.Incomplete as exc:        # a failed check, not a bad argument
+        print(f"FAIL: {exc}")
+        return 1
     can_plot = all(r.passed for r in rows) or _can_plot("a failing signal's tube plot")
     if tolerances:
         print(f"{args.result} against {args.reference}: tolerances of {args.tolerances}")
@@ -210,15 +273,61 @@ def cmd_validate(args):
                 f"t = {r.max_abs_dev_time:g} s")
         if tolerances:
             tol = tolerances[r.name]
-            line += f" (abs {tol.abs:g}, rel {tol.rel:g}, time {tol.time:g} s)"
+            line += f" (abs {tol.abs:g}, rel {tol.rel:g}, time {tol.time:g} s" + (
+                f", from t = {tol.start:g} s)" if tol.start else ")")
         if not r.passed:
             line += f"; {r.worst:.3g} outside the tube at t = {r.worst_time:g} s"
             line += f" -> {_tube_plot(args, r)}" if can_plot else ""
         print(line)
+    if args.junit:
+        from fxsmc.results import junit
+        junit.write(args.junit, [junit.suite(rows, args.result, args.reference,
+                                             tolerances or t, args.tolerances)])
     failed = [r.name for r in rows if not r.passed]
     # Not "N passed, N failed": a CI reading closing lines must not take it for a test run.
     print(f"signals: {len(rows) - len(failed)} within tolerance, {len(failed)} outside")
     return 1 if failed else 0
+
+
+def cmd_validate_fmu(args):
+    from fxsmc.fmi import interface
+    from fxsmc.results import validate_fmu as v
+    names = v.scenario_names(args.scenarios)
+    if args.junit:
+        # The one JUnit writer is fxsmc.results.junit (the runners' issue, branch
+        # h-fmpyssp); until it is merged, --junit says so before anything runs.
+        try:
+            from fxsmc.results import junit  # noqa: F401
+        except ImportError:
+            raise UsageError("--junit: this fxsmc has no JUnit writer "
+                             "(fxsmc.results.junit) yet") from None
+
+    def stop(exc):                          # the one line naming what is missing or wrong
+        print(f"validate-fmu: FAIL: {exc}")
+        v.write_summary(args.out, args.fmu, None, [], str(exc))
+        if args.junit:
+            v.write_junit(args.junit, [], args.fmu, stopped=str(exc))
+        return 1
+    try:
+        identity = interface.check(args.fmu)
+    except interface.InterfaceError as exc:
+        return stop(exc)
+    try:                                    # an engine that cannot run this FMU: exit 2
+        runs = v.parse_runs(args.engines, args.fmu)
+    except EngineError as exc:
+        raise UsageError(str(exc)) from None
+    try:
+        v.check_defaults(args.fmu)
+    except interface.InterfaceError as exc:
+        return stop(exc)
+    print(f"validate-fmu: {identity.line()}: interface and defaults are the loop's; "
+          f"{v.plan(runs, names)}")
+    outcomes = v.run_all(args.fmu, runs, names, args.out, log=print)
+    v.write_summary(args.out, args.fmu, identity, outcomes)
+    if args.junit:
+        v.write_junit(args.junit, outcomes, args.fmu)
+    print(v.summary_line(identity, outcomes, runs, names))
+    return 0 if all(o.passed for o in outcomes) else 1
 
 
 def _can_plot(what):
@@ -262,18 +371,12 @@ def _campaign_opts(args):
 def cmd_sweep(args):
     from fxsmc.campaigns import campaign, studies
     _campaign_opts(args)
+    if bool(args.scenario) == bool(args.ssp):
+        raise UsageError("give either --scenario NAME or --ssp PATH")
+    if args.ssp:
+        return _sweep_system(args)
     scenarios.overrides(args.scenario)
-    if not args.vary:
-        raise UsageError("give at least one --vary NAME=SPEC")
-    if args.samples < 1:
-        raise UsageError(f"--samples {args.samples}: must be >= 1")
-    try:
-        varies = [campaign.parse_vary(v) for v in args.vary]
-    except campaign.SpecError as exc:
-        raise UsageError(str(exc)) from None
-    fixed = _set_pairs(args.set)
-    if args.stop is not None:
-        fixed["stop"] = parameters.lookup("stop").parse(str(args.stop))
+    varies, fixed = _sweep_plan(args)
     scenarios.values(args.scenario, **fixed)          # a bad --set fails before any run
     engine = args.engine or campaign.default_engine()
     try:
@@ -286,6 +389,58 @@ def cmd_sweep(args):
     ok = sum(r["status"] == "ok" for r in rows)
     print(f"{len(rows)} runs ({ok} ok, {len(rows) - ok} failed, {engine} engine) -> "
           f"{args.out}/runs.csv, summary.md, metrics.png")
+
+
+def _sweep_plan(args):
+    """(varies, fixed) of a sweep's --vary, --set, --stop; UsageError on a bad one."""
+    from fxsmc.campaigns import campaign
+    if not args.vary:
+        raise UsageError("give at least one --vary NAME=SPEC")
+    if args.samples < 1:
+        raise UsageError(f"--samples {args.samples}: must be >= 1")
+    try:
+        varies = [campaign.parse_vary(v) for v in args.vary]
+    except campaign.SpecError as exc:
+        raise UsageError(str(exc)) from None
+    fixed = _set_pairs(args.set)
+    if args.stop is not None:
+        fixed["stop"] = parameters.lookup("stop").parse(str(args.stop))
+    return varies, fixed
+
+
+def _sweep_system(args):
+    """`fxsmc sweep --ssp PATH`: a campaign on the SSP's system (the two-link arm), one row
+    of per-joint metrics per run; on the in-process engine unless --engine fmpy (the SSP's
+    FMUs). Prints runs/s."""
+    import time
+    from fxsmc.campaigns import arm, campaign
+    from fxsmc.fmi import ssp
+    if not os.path.exists(args.ssp):
+        raise UsageError(f"--ssp {args.ssp}: no such file")
+    spec = ssp.load(args.ssp).spec
+    if not spec.per_component:
+        raise UsageError("--ssp: sweep the single-link loop with --scenario NAME")
+    set_name = args.parameter_set or spec.default_set
+    scenario = f"{spec.name}:{set_name}"
+    varies, fixed = _sweep_plan(args)
+    values = campaign.scenario_values(scenario, fixed)    # bad names fail before any run
+    _check_parameters(values)
+    engine = args.engine or "inprocess"
+    if engine not in ("inprocess", "fmpy"):
+        raise UsageError(f"--engine {engine}: a sweep of {spec.name} runs on inprocess or fmpy")
+    t0 = time.perf_counter()
+    try:
+        rows = campaign.execute(args.out, scenario, varies, fixed, args.samples, args.seed,
+                                engine, args.scheduler, args.workers, args.resume,
+                                ssp=args.ssp if engine == "fmpy" else None)
+    except campaign.SpecError as exc:
+        raise UsageError(str(exc)) from None
+    seconds = time.perf_counter() - t0
+    arm.summary(args.out, rows, varies, f"Sweep of {spec.name}, set {set_name}", engine,
+                seconds)
+    ok = sum(r["status"] == "ok" for r in rows)
+    print(f"{len(rows)} runs ({ok} ok, {len(rows) - ok} failed, {engine} engine, "
+          f"{len(rows) / seconds:.2f} runs/s) -> {args.out}/runs.csv, summary.md, settling.png")
 
 
 def cmd_study(args):
@@ -324,6 +479,10 @@ def cmd_tune(args):
     if args.ssp:                         # the loop of the SSP's set, --set on top
         from fxsmc.fmi import ssp
         system = ssp.load(args.ssp)
+        if system.spec.per_component:
+            raise UsageError(f"--ssp: fxsmc tune tunes the single-link loop, not "
+                             f"{system.spec.name} (one controller's gains at a time: "
+                             "fxsmc sweep --ssp)")
         base = ssp.read_set(system, args.parameter_set)
         base.update(step=system.step, stop=system.stop)
         scenario = ssp.DEFAULT_SET       # every value comes from the set: only a base
@@ -403,8 +562,9 @@ def cmd_bench(args):
 
 def cmd_golden(args):
     from fxsmc.results import golden
-    golden.write(args.out, args.every, log=lambda s: print(s, file=sys.stderr))
-    print(f"wrote {len(scenarios.SCENARIOS)} reference traces to {args.out}")
+    count = golden.write(args.out, args.every, log=lambda s: print(s, file=sys.stderr))
+    print(f"wrote {count} reference traces to {args.out} (the two-link arm's in "
+          f"{args.out}/{golden.SYSTEM_FOLDER['TwoLinkArm']})")
 
 
 def cmd_app(args):
@@ -459,10 +619,11 @@ def build_parser():
                    "libcosim's and OMSimulator's only order)")
     s.add_argument("--no-u-applied", action="store_true",
                    help="leave the controller's u_applied input unconnected (FMU engines)")
-    s.add_argument("--controller-fmu", choices=KINDS,
-                   help="which controller FMU of the SSP the FMU engines run: the native one "
-                   "(FMI 2.0, the SSD's default), the pythonfmu one, or the native FMI 3.0 "
-                   f"one ({_fmi3_engines()})")
+    s.add_argument("--controller-fmu", metavar="|".join(KINDS) + "|PATH",
+                   help="which controller FMU the FMU engines run: the SSP's native one "
+                   "(FMI 2.0, the SSD's default), its pythonfmu one, its native FMI 3.0 "
+                   f"one ({_fmi3_engines()}), or the .fmu file at PATH (your own; "
+                   "'fxsmc validate-fmu PATH' checks its interface first)")
     s.add_argument("--plant-fmu", choices=KINDS,
                    help="which plant and reference FMUs of the SSP the FMU engines run: the "
                    "native FMI 2.0 ones (the SSD's default: no Python in the loop), the "
@@ -482,6 +643,13 @@ def build_parser():
     s.add_argument("--d-tilde-max", type=float, metavar="X",
                    help="assert sup|d - d_hat| <= X for the reaching condition (default: the "
                    "observer's guarantee alpha*sigma_obs, or sup|d|/m without observer)")
+    s.add_argument("--ssp", metavar="PATH", help="instead: the system of this SSP (the "
+                   "two-link arm: each joint's bounds and its lumped disturbance)")
+    s.add_argument("--parameter-set", metavar="NAME", help="with --ssp: the set")
+    s.add_argument("--v-max", type=float, metavar="V", help="arm with a model mismatch: "
+                   "assume |v| <= V rad/s2 to bound the lumped disturbance")
+    s.add_argument("--qd-max", type=float, metavar="W", help="arm with a model mismatch: "
+                   "assume |q'| <= W rad/s to bound the lumped disturbance")
     s.add_argument("--json", action="store_true", help="print JSON")
     s.set_defaults(func=cmd_bounds)
 
@@ -518,7 +686,25 @@ def build_parser():
                    "above; compares the signals it names (or --signals)")
     s.add_argument("--plots", metavar="DIR", help="where the PNG of each failing signal "
                    "goes (default: RESULT's folder)")
+    s.add_argument("--junit", metavar="FILE", help="also write the verdicts as a JUnit XML "
+                   "report (one test case per signal) for a CI's test-result view")
     s.set_defaults(func=cmd_validate)
+
+    s = sub.add_parser("validate-fmu", help="validate your controller FMU end to end: its "
+                       "interface, then every scenario on each engine against the golden "
+                       "traces with the tolerances of its master kind; exit 0 only if all "
+                       "pass")
+    s.add_argument("fmu", metavar="FMU", help="the controller FMU file (FMI 2.0 or 3.0 "
+                   "co-simulation, the interface of FixedTimeSMC: see the README)")
+    s.add_argument("--engines", default="fmpy,fmpy:jacobi", metavar="E[:ORDER],...",
+                   help="the engines and orders to run it on (default fmpy,fmpy:jacobi; "
+                   "also libcosim, omsimulator: Jacobi, FMI 2.0 only)")
+    s.add_argument("--scenarios", metavar="A,B", help="the scenarios (default: all, each "
+                   "with its golden trace)")
+    s.add_argument("--out", required=True, metavar="DIR", help="where each run's "
+                   "trace.csv, metrics.json, plot.png and summary.json go")
+    s.add_argument("--junit", metavar="FILE", help="also write a JUnit XML report")
+    s.set_defaults(func=cmd_validate_fmu)
 
     s = sub.add_parser("crosscheck", help="write the controller FMU's FMI cross-check "
                        "submission (fmus/2.0/cs/linux64/fxsmc/<version>/FixedTimeSMC/)")
@@ -558,7 +744,12 @@ def build_parser():
 
     s = sub.add_parser("sweep", help="a campaign of closed-loop runs over varied parameters, "
                        "on Dask: DIR/runs.csv, summary.md, metrics.png")
-    s.add_argument("--scenario", required=True)
+    s.add_argument("--scenario", help="the single-link loop's scenario")
+    s.add_argument("--ssp", metavar="PATH", help="instead: the system of this SSP "
+                   "(TwoLinkArm.ssp: names qualified by component, arm.q1_0; A+B varies "
+                   "both together)")
+    s.add_argument("--parameter-set", metavar="NAME", help="with --ssp: the set to start "
+                   "from (default: the one its SSD binds)")
     s.add_argument("--vary", action="append", metavar="NAME=SPEC", help="vary a parameter: "
                    "1,2,5 | lin:A:B:N | log:A:B:N (add :pm for ± pairs) | normal:MU:SD | "
                    "uniform:A:B (repeatable)")
@@ -618,8 +809,9 @@ def build_parser():
                        "(in-process engine) with its options file")
     s.add_argument("--out", required=True, metavar="DIR",
                    help="output folder (this project's are in tests/reference)")
-    s.add_argument("--every", type=int, default=10, metavar="N",
-                   help="keep every N-th control step (default 10)")
+    s.add_argument("--every", type=int, default=1, metavar="N",
+                   help="keep every N-th control step (default 1: every step, what "
+                   "'validate' needs to check every sample of a result)")
     s.set_defaults(func=cmd_golden)
 
     s = sub.add_parser("app", help="the closed loop in the browser: every setting of the "

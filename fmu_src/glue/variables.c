@@ -39,6 +39,7 @@ int fx_range_contains(const FxRange *r, double x)
 {
     if (!isfinite(x)) return 0;
     if (r->nonzero && x == 0.0) return 0;
+    if (r->whole && x != floor(x)) return 0;
     if (r->has_low && (x < r->low || (r->low_open && x == r->low))) return 0;
     if (r->has_high && (x > r->high || (r->high_open && x == r->high))) return 0;
     return 1;
@@ -63,4 +64,24 @@ int fx_check_parameters(const FxVariable *table, unsigned n, const double *v, ch
         bad = 1;
     }
     return bad ? -1 : 0;
+}
+
+int fx_check_finite(const FxVariable *table, const double *v, const unsigned *vrs,
+                    size_t n, double t, const char *why, char *msg, size_t size)
+{
+    char a[32], b[32];
+    size_t i;
+    for (i = 0; i < n; i++) {
+        if (!isfinite(v[vrs[i]])) {
+            fx_format_number(a, sizeof a, v[vrs[i]]);
+            fx_format_number(b, sizeof b, t);
+            if (why == NULL)
+                fx_append(msg, size, "input %s = %s at t = %s: must be finite",
+                          table[vrs[i]].name, a, b);
+            else
+                fx_append(msg, size, "%s = %s at t = %s: %s", table[vrs[i]].name, a, b, why);
+            return -1;
+        }
+    }
+    return 0;
 }

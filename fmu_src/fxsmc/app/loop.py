@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from fxsmc import engines, parameters, scenarios
-from fxsmc.fmi import engine_library, ssp
+from fxsmc.fmi import engine_library, ssp, systems
 from fxsmc.paper import bounds
 from fxsmc.paper.sampled import check_parameters
 from fxsmc.results import metrics, output
@@ -27,6 +27,13 @@ def engine():
     """The engine the page runs: native when its library is there, else inprocess (the same
     trace, bit for bit)."""
     return "native" if engine_library.available() else "inprocess"
+
+
+def rows():
+    """The rows of the table the page shows: those of the single-link loop's components
+    (fxsmc.fmi.systems.CLOSED_LOOP) and of the simulation (step, stop)."""
+    names = {p.name for m in systems.CLOSED_LOOP.components.values() for p in m.rows}
+    return [p for p in parameters.TABLE if p.name in names or p.component == "simulation"]
 
 
 # -- where the settings come from ------------------------------------------------------------
@@ -102,7 +109,7 @@ def files(values):
     metrics.json as `fxsmc simulate` writes them, the parameter set as three SSVs, and
     ClosedLoop.ssp (the packaged one) holding that set and binding it."""
     r = run(values)
-    out = {"trace.csv": output.trace_csv(r.trace).encode(),
+    out = {"trace.csv": output.trace_csv(r.trace, values).encode(),
            "metrics.json": output.metrics_json(r.metrics).encode()}
     out.update({n: text.encode() for n, text in ssp.ssv_documents(SET_NAME, values).items()})
     out["ClosedLoop.ssp"] = ssp.with_parameter_set(Path(engines.built_ssp()).read_bytes(),

@@ -80,7 +80,7 @@ def _groups(values):
     html = dash_modules().html
     out = []
     for component, title, member in GROUPS:
-        rows = [_field(p, values[p.name]) for p in parameters.TABLE
+        rows = [_field(p, values[p.name]) for p in loop.rows()
                 if p.component == component and member(p) and p.name not in HEADER_ROWS]
         out.append(html.Details([html.Summary(title)] + rows, open=title in OPEN))
     return out

@@ -15,11 +15,13 @@ import tempfile
 from pathlib import Path
 
 from fxsmc import models, resources
-from fxsmc.fmi import archive, native, ssp
+from fxsmc.fmi import archive, native, ssp, systems
 
 DEFAULT_OUT = resources.CHECKOUT_OUT
-SSP_SOURCES = "ssp"                     # the SSD and the SSVs, relative to the source root
-SSP_FILE = "ClosedLoop.ssp"
+SSP_SOURCES = systems.CLOSED_LOOP.sources     # the SSD and the SSVs, from the source root
+SSP_FILE = systems.CLOSED_LOOP.file
+# Every system's SSP (ClosedLoop.ssp, TwoLinkArm.ssp): its sources and its FMUs.
+SYSTEMS = systems.SPECS
 
 
 def stderr_log(line):
@@ -29,16 +31,24 @@ def stderr_log(line):
 
 
 def source_folders():
-    """The source folders a wheel carries so that `fxsmc build` can rebuild (relative to
-    the source root): the glue, each model's folder, the engine's C, the C host, the SSP's."""
+    """The folders a wheel carries (relative to the source root): what `fxsmc build` needs
+    to rebuild (the glue, each model's folder, the engine's C, the C host, the SSP's), and
+    the golden traces with their tolerance files, which `fxsmc validate-fmu` reads."""
     from fxsmc.fmi import engine_library, host
     return [native.GLUE, *(m.folder for m in models.MODELS), engine_library.ENGINE,
-            str(Path(host.HOST).parent), SSP_SOURCES]
+            str(Path(host.HOST).parent), *(s.sources for s in SYSTEMS), resources.GOLDEN]
 
 
 def fmu_files():
     """The file names of every FMU `build` makes, and the SSP's."""
-    return [m.fmu_file(kind) for m in models.MODELS for kind in models.KINDS] + [SSP_FILE]
+    return [m.fmu_file(kind) for m in models.MODELS for kind in models.KINDS] + \
+        [s.file for s in SYSTEMS]
+
+
+def ssp_key(spec):
+    """The key of a system's SSP in what `build` returns: its name ("ClosedLoop"), or its
+    file name where a model has that name (the FMU TwoLinkArm.fmu is "TwoLinkArm")."""
+    return spec.file if spec.name in models.BY_NAME else spec.name
 
 
 def build_python(out, log=print, models=models.MODELS):
@@ -77,9 +87,10 @@ def build(out=DEFAULT_OUT, log=print, platforms=None):
         log(line)
     built = build_python(out, log)
     built.update(native.build_native(out, log=log, targets=targets))
-    log(f"build: {SSP_FILE}")
-    built[Path(SSP_FILE).stem] = ssp.pack(out / SSP_FILE, built,
-                                          resources.source(SSP_SOURCES))
+    for spec in SYSTEMS:
+        log(f"build: {spec.file}")
+        built[ssp_key(spec)] = ssp.pack(out / spec.file, built,
+                                        resources.source(spec.sources), spec)
     for name, lib in engine_library.build_all(out, log, targets).items():
         built[f"engine-{name}"] = lib
     return built
@@ -101,7 +112,8 @@ def needs_build(out=DEFAULT_OUT):
     out = Path(out)
     sources = (list(resources.PACKAGE.rglob("*.py"))
                + [resources.source(m.face) for m in models.MODELS]
-               + list(resources.source(SSP_SOURCES).iterdir()) + native.source_files())
+               + [f for s in SYSTEMS for f in resources.source(s.sources).iterdir()]
+               + native.source_files())
     newest = max(os.path.getmtime(p) for p in sources)
     return any(not p.exists() or os.path.getmtime(p) < newest
                for p in (out / f for f in fmu_files()))

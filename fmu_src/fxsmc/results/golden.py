@@ -1,34 +1,86 @@
-"""Golden traces: one reference trace per scenario, decimated, with its options file.
+"""Golden traces: one reference trace per scenario, at every control step (1 ms), gzipped,
+with its options file, and one per parameter set of every other system (the two-link arm's,
+in DIR/two-link-arm/, from its library loop fxsmc.engines.inprocess_arm); and the tolerance
+file of each master kind.
 
-Written by `fxsmc golden --out tests/reference`; the tests compare every engine against them.
-The options file follows the FMI cross-check style (StartTime, StopTime, StepSize, RelTol).
+Written by `fxsmc golden --out tests/reference`; the tests and `fxsmc validate-fmu` compare
+every engine against them. Every step, not a decimation: a result is checked at each of its
+own samples against the reference's sample at the same time, so that nothing a result does
+between two golden samples (a chattering u, a wrong value on 9 rows of 10) goes unseen. The
+options file follows the FMI cross-check style (StartTime, StopTime, StepSize, RelTol). In
+an installed wheel they are under fxsmc/data/tests/reference/ (setup.py), found by
+`trace_path` and `tolerances_path` as in a checkout.
 """
 import os
 
 import numpy as np
 
-from fxsmc import scenarios
+from fxsmc import resources, scenarios
 from fxsmc.engines import inprocess as simulate
+from fxsmc.engines import inprocess_arm
 from fxsmc.engines.trace import COLUMNS
+from fxsmc.fmi import systems
 from fxsmc.results import traces
 
-EVERY = 10      # keep every 10th control step (10 ms): ~1000 rows a scenario
+FOLDER = resources.GOLDEN       # relative to the source root
+EVERY = 1                       # keep every control step
+# a master kind -> its tolerances file (docs/ci-validation.md says how each was measured)
+MASTER_KINDS = ("gauss-seidel", "jacobi", "no-initial-exchange")
+
+
+def file_name(scenario):
+    return f"{scenario}.csv.gz"
+
+
+def trace_path(scenario):
+    """The golden trace of one scenario (a checkout's tests/reference, or the wheel's)."""
+    return resources.source(f"{FOLDER}/{file_name(scenario)}")
+
+
+def tolerances_path(kind):
+    """The tolerances file of a master kind (MASTER_KINDS)."""
+    return resources.source(f"{FOLDER}/tolerances-{kind}.json")
 
 
 def decimate(trace, every=EVERY):
     return {c: x[::every] for c, x in trace.items()}
 
 
+# The folder of each system's golden traces under the reference folder (the single-link
+# loop's are at its top).
+SYSTEM_FOLDER = {"TwoLinkArm": "two-link-arm"}
+
+
 def write(out, every=EVERY, log=print):
-    os.makedirs(out, exist_ok=True)
+    """Every scenario's golden trace into `out`, every arm set's into out/two-link-arm/;
+    returns how many were written."""
+    count = 0
     for name in scenarios.SCENARIOS:
-        v = scenarios.values(name)
-        log(f"golden: {name}")
-        tr = decimate(simulate.run(v), every)
-        traces.write_csv(os.path.join(out, f"{name}.csv"), tr, COLUMNS)
-        with open(os.path.join(out, f"{name}_ref.opt"), "w") as fh:
-            fh.write(f"StartTime, 0.0\nStopTime, {v['stop']!r}\nStepSize, {v['step']!r}\n"
-                     "RelTol, 1e-9\n")
+        _write_one(out, name, scenarios.values(name), simulate.run, COLUMNS, every, log)
+        count += 1
+    spec = systems.TWO_LINK_ARM
+    if spec is not None:
+        for name in spec.set_names():
+            _write_one(os.path.join(out, SYSTEM_FOLDER[spec.name]), name, spec.values(name),
+                       inprocess_arm.run, spec.columns, every, log)
+            count += 1
+    return count
+
+
+def path(reference_dir, spec, set_name):
+    """The golden trace of one set of a system (a scenario of the single-link loop)."""
+    folder = SYSTEM_FOLDER.get(spec.name)
+    return os.path.join(reference_dir, *([folder] if folder else []), file_name(set_name))
+
+
+def _write_one(out, name, v, run, columns, every, log):
+    os.makedirs(out, exist_ok=True)
+    log(f"golden: {os.path.join(out, name)}")
+    tr = decimate(run(v), every)
+    traces.write_csv(os.path.join(out, file_name(name)), tr, columns)
+    with open(os.path.join(out, f"{name}_ref.opt"), "w") as fh:
+        fh.write(f"StartTime, 0.0\nStopTime, {v['stop']!r}\nStepSize, {v['step']!r}\n"
+                 "RelTol, 1e-9\n")
 
 
 def max_deviation(trace, ref, signals):

@@ -4,10 +4,15 @@ The method of the Modelica Association's csv-compare regression tool and of fmpy
 validate_result: around the reference goes a band that tolerates, at each time, a small
 shift in time (the reference's extremes over [t - time_tol, t + time_tol]) and a distance in
 value (abs_tol + rel_tol*|reference|). The result passes where it stays inside the band.
-We check at the reference's own sample times, with the result interpolated linearly there
-(exact when the result has those samples), so that a decimated golden trace can be held to
-a tight tolerance. fmpy's own function sizes its band from the signal's range instead and
-needs scipy, so it does not fit these explicit tolerances.
+
+Strict, so that no wrong result passes: the result must cover the reference's whole time
+range (within the time tolerance at both ends; Incomplete otherwise), and the band is
+checked at every sample of the result and at every sample of the reference (the union of
+both), each trace linearly interpolated at the other's times. Against the golden traces,
+which hold every control step (fxsmc.results.golden), the two sets of times coincide: every
+result sample meets the reference's own sample at the same time. fmpy's own function sizes
+its band from the signal's range instead and needs scipy, so it does not fit these explicit
+tolerances.
 """
 import json
 import math
@@ -20,6 +25,10 @@ from fxsmc.results import plots, traces
 
 class InputError(ValueError):
     """A file that cannot be compared: empty, NaN, time not increasing, headers differ."""
+
+
+class Incomplete(ValueError):
+    """A result that does not cover the reference's time range: a failed check (exit 1)."""
 
 
 @dataclass
@@ -48,16 +57,19 @@ def load(path):
             raise InputError(f"{path}: column {n!r} is not finite at row {i + 2}")
     if np.any(np.diff(t) <= 0):
         i = int(np.flatnonzero(np.diff(t) <= 0)[0])
-        raise InputError(f"{path}: time is not increasing at row {i + 3} (t = {t[i + 1]!r})")
+        raise InputError(f"{path}: time is not increasing at row {i + 3} (t = {float(t[i + 1])!r})")
     return names[0], data
 
 
-def tube(t_ref, y_ref, time_tol):
-    """Lower and upper envelope of the (piecewise linear) reference over t ± time_tol."""
+def tube(t_ref, y_ref, time_tol, at=None):
+    """Lower and upper envelope of the (piecewise linear) reference over t ± time_tol, at
+    the times `at` (default: the reference's)."""
+    at = t_ref if at is None else at
+    here = np.interp(at, t_ref, y_ref)
     if time_tol <= 0:
-        return y_ref.copy(), y_ref.copy()
-    lo_t, hi_t = t_ref - time_tol, t_ref + time_tol
-    ends = np.stack([np.interp(lo_t, t_ref, y_ref), np.interp(hi_t, t_ref, y_ref), y_ref])
+        return here, here.copy()
+    lo_t, hi_t = at - time_tol, at + time_tol
+    ends = np.stack([np.interp(lo_t, t_ref, y_ref), np.interp(hi_t, t_ref, y_ref), here])
     lower, upper = ends.min(axis=0), ends.max(axis=0)
     first = np.searchsorted(t_ref, lo_t, side="left")
     last = np.searchsorted(t_ref, hi_t, side="right")
@@ -69,8 +81,9 @@ def tube(t_ref, y_ref, time_tol):
 
 
 def compare(result_path, reference_path, signals=None, abs_tol=1e-6, rel_tol=1e-4,
-            time_tol=0.0):
-    """[SignalResult] for each signal; InputError on files that cannot be compared."""
+            time_tol=0.0, start=0.0):
+    """[SignalResult] for each signal, checked at every sample of both from `start` on;
+    InputError on files that cannot be compared."""
     rt, res = load(result_path)
     ft, ref = load(reference_path)
     if signals is None:
@@ -84,15 +97,18 @@ def compare(result_path, reference_path, signals=None, abs_tol=1e-6, rel_tol=1e-
             if s not in data:
                 raise InputError(f"{path}: no column {s!r}")
     t_res, t_ref = res[rt], ref[ft]
-    inside = (t_ref >= t_res[0]) & (t_ref <= t_res[-1])
-    if not inside.any():
+    check_coverage(t_res, t_ref, time_tol, result_path, reference_path)
+    # every sample of both where both are (check_coverage: all but time_tol at either end),
+    # from `start` on
+    t = np.union1d(t_ref, t_res)
+    t = t[(t >= max(t_ref[0], t_res[0], start)) & (t <= min(t_ref[-1], t_res[-1]))]
+    if not len(t):
         raise InputError("the result and the reference share no time range")
     out = []
     for s in signals:
-        y_ref = ref[s]
-        lower, upper = tube(t_ref, y_ref, time_tol)
+        lower, upper = tube(t_ref, ref[s], time_tol, at=t)
+        y_ref = np.interp(t, t_ref, ref[s])
         tol = abs_tol + rel_tol * np.abs(y_ref)
-        t, y_ref, lower, upper, tol = (x[inside] for x in (t_ref, y_ref, lower, upper, tol))
         y = np.interp(t, t_res, res[s])
         lower, upper = lower - tol, upper + tol
         outside = np.maximum(lower - y, y - upper).clip(min=0.0)
@@ -103,28 +119,45 @@ def compare(result_path, reference_path, signals=None, abs_tol=1e-6, rel_tol=1e-
     return out
 
 
+def check_coverage(t_res, t_ref, time_tol, result_path, reference_path):
+    """Incomplete unless the result starts and ends where the reference does, within
+    time_tol (and a rounding margin: times written as decimals)."""
+    for end, got, want, late in (("starts", t_res[0], t_ref[0], t_res[0] > t_ref[0]),
+                                 ("ends", t_res[-1], t_ref[-1], t_res[-1] < t_ref[-1])):
+        margin = time_tol + 1e-9 * max(1.0, abs(want))
+        if late and abs(got - want) > margin:
+            raise Incomplete(f"{result_path} {end} at t = {got:g} s, {reference_path} at "
+                             f"t = {want:g} s: the result must cover the reference's whole "
+                             f"time range (time tolerance {time_tol:g} s)")
+
+
 @dataclass(frozen=True)
 class Tolerance:
     abs: float = 1e-6
     rel: float = 1e-4
     time: float = 0.0
+    start: float = 0.0    # checked from this time on (a runner's start-up transient before)
+
+
+KEYS = ("abs", "rel", "time", "start")       # a tolerances file's keys per signal
 
 
 def load_tolerances(path):
     """{signal: Tolerance} of a tolerances file (JSON: {"signals": {name: {"abs": X, "rel":
-    Y, "time": T}}, "description": text}, a missing key meaning 0); InputError if it cannot
-    be read or a value is not finite and >= 0."""
+    Y, "time": T, "start": T0}}, "description": text}, a missing key meaning 0; "start":
+    the signal is checked at the reference's times >= T0 only); InputError if it cannot be
+    read or a value is not finite and >= 0."""
     try:
         with open(path) as f:
             doc = json.load(f)
         signals = doc["signals"]
         out = {}
         for name, tol in signals.items():
-            unknown = set(tol) - {"abs", "rel", "time"}
+            unknown = set(tol) - set(KEYS)
             if unknown:
                 raise ValueError(f"signal {name!r}: unknown keys {sorted(unknown)}")
-            t = Tolerance(*(float(tol.get(k, 0.0)) for k in ("abs", "rel", "time")))
-            for k, x in zip(("abs", "rel", "time"), (t.abs, t.rel, t.time)):
+            t = Tolerance(*(float(tol.get(k, 0.0)) for k in KEYS))
+            for k, x in zip(KEYS, (t.abs, t.rel, t.time, t.start)):
                 if not (math.isfinite(x) and x >= 0):
                     raise ValueError(f"signal {name!r}: {k} = {x!r}: must be finite and >= 0")
             out[name] = t
@@ -145,7 +178,7 @@ def compare_each(result_path, reference_path, tolerances, signals=None):
     out = []
     for s in signals:
         t = tolerances[s]
-        out += compare(result_path, reference_path, [s], t.abs, t.rel, t.time)
+        out += compare(result_path, reference_path, [s], t.abs, t.rel, t.time, t.start)
     return out
 
 
