@@ -8,7 +8,8 @@ import sys
 
 import pytest
 
-ALL_EXTRAS = ("matplotlib", "dask", "distributed", "cma", "libcosimpy", "ecospy")
+ALL_EXTRAS = ("matplotlib", "dask", "distributed", "cma", "libcosimpy", "ecospy", "dash",
+              "plotly")
 
 # Runs each argv of argv.json through fxsmc.cli.main in this one process (one start-up for
 # all), with `blocked` refused at import; prints [[exit code, stdout, stderr], ...].

@@ -9,6 +9,17 @@ from fxsmc.results import metrics, plots, traces
 FILES = ("trace.csv", "metrics.json", "plot.png")
 
 
+def trace_csv(trace, values):
+    """trace.csv's text: a header line, one row per control step."""
+    return traces.csv_text(trace, systems.of_values(values).columns)
+
+
+def metrics_json(m, fmus=None):
+    """metrics.json's text of the metrics `m` (system_metrics), with the FMU files that
+    ran under "fmus" when given."""
+    return json.dumps({**m, "fmus": fmus} if fmus else m, indent=2) + "\n"
+
+
 def write(out_dir, trace, values, title="", log=None, fmus=None):
     """Compute the metrics and write DIR/trace.csv, metrics.json, plot.png; returns (metrics,
     the names written). `fmus`: the FMU files that ran ({component: Identity.as_dict()}),
@@ -29,10 +40,10 @@ def write(out_dir, trace, values, title="", log=None, fmus=None):
     final = {n: os.path.join(out_dir, n) for n in names}
     tmp = {n: os.path.join(out_dir, f".{n}.partial{os.path.splitext(n)[1]}") for n in final}
     try:
-        traces.write_csv(tmp["trace.csv"], trace, spec.columns)
-        with open(tmp["metrics.json"], "w") as fh:
-            json.dump({**m, "fmus": fmus} if fmus else m, fh, indent=2)
-            fh.write("\n")
+        for n, text in (("trace.csv", trace_csv(trace, values)),
+                        ("metrics.json", metrics_json(m, fmus))):
+            with open(tmp[n], "w") as fh:
+                fh.write(text)
         if "plot.png" in tmp and spec.per_component:
             plots.joints_figure(tmp["plot.png"], trace, title)
         elif "plot.png" in tmp:

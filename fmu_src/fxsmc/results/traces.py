@@ -16,11 +16,22 @@ def _open(path, mode):
     return open(path, mode)
 
 
-def write_csv(path, trace, columns):
+def _savetxt(fh, trace, columns):
     data = np.column_stack([trace[c] for c in columns])
     # 17 significant digits: a float64 survives the round trip bit for bit.
+    np.savetxt(fh, data, delimiter=",", header=",".join(columns), comments="", fmt="%.17g")
+
+
+def write_csv(path, trace, columns):
     with _open(path, "w") as fh:
-        np.savetxt(fh, data, delimiter=",", header=",".join(columns), comments="", fmt="%.17g")
+        _savetxt(fh, trace, columns)
+
+
+def csv_text(trace, columns):
+    """The CSV as text, for a file made in memory (a download)."""
+    buf = io.StringIO()
+    _savetxt(buf, trace, columns)
+    return buf.getvalue()
 
 
 def read_csv(path):
