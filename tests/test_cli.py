@@ -33,7 +33,26 @@ BAD = [
       "{d}"], "--controller-fmu needs an FMU engine"),
     (["simulate", "--scenario", "example1-case1", "--engine", "libcosim", "--controller-fmu",
       "fmi3", "--out", "{d}"], "libcosim runs FMI 2.0 FMUs only"),
+    # a row of the arm's components: the single-link loop has nothing to apply it to
+    (["simulate", "--scenario", "example1-case1", "--set", "m1=3", "--out", "{d}"],
+     "m1: no component of ClosedLoop (the single-link loop) has it"),
+    (["simulate", "--scenario", "example1-case1", "--set", "tau1_max=5", "--out", "{d}"],
+     "tau1_max: no component of ClosedLoop"),
 ]
+
+
+def test_a_scenario_holds_the_single_link_loops_rows_only(capsys):
+    """`fxsmc scenarios --show` lists the loop's rows (its models' and the simulation's), no
+    arm or torque row."""
+    from fxsmc import parameters, scenarios
+    from fxsmc.fmi import systems
+    loop = {p.name for m in systems.CLOSED_LOOP.components.values() for p in m.rows}
+    values = scenarios.values("example1-case1")
+    assert set(values) == loop | {"step", "stop"}
+    assert {parameters.BY_NAME[n].component for n in values} == set(parameters.SINGLE_LINK)
+    assert main(["scenarios", "--show", "example1-case1"]) == 0
+    shown = {line.split()[0] for line in capsys.readouterr().out.splitlines()[2:-1]}
+    assert shown == set(values) and "m1" not in shown and "m1_nominal" not in shown
 
 
 @pytest.mark.parametrize("argv,message", BAD)

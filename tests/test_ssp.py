@@ -22,7 +22,8 @@ REF = ROOT / "tests" / "reference"
 def test_ssp_sources_are_current():
     """ssp/ is generated from the table, the scenarios and the FMU interfaces."""
     files = ssp.sources()
-    assert sorted(files) == sorted(os.listdir(ROOT / "ssp"))
+    # (ssp/TwoLinkArm/ holds the arm's: tests/test_two_link_arm.py)
+    assert sorted(files) == sorted(f.name for f in (ROOT / "ssp").iterdir() if f.is_file())
     for name, text in files.items():
         assert (ROOT / "ssp" / name).read_text() == text, f"regenerate ssp/{name}"
 

@@ -197,6 +197,13 @@ def test_the_fmi3_fmus_and_the_pythonfmu_ones_give_the_library_loop_too(arm_ssp)
     for c in ARM.columns:
         assert np.array_equal(fmi3[c], lib[c]), c
         np.testing.assert_allclose(python[c], lib[c], rtol=1e-12, atol=1e-12, err_msg=c)
+    # the lagged mode (libcosim's) is the same in the Python, FMI 2.0 and FMI 3.0 torque blocks
+    lag = {**v, "torque.v_applied_feedthrough": False}
+    runs = [engines.run(lag, "fmpy", order="jacobi", ssp=arm_ssp, controller_fmu=k,
+                        plant_fmu=k) for k in ("native", "fmi3", "python")]
+    for c in ARM.columns:
+        assert np.array_equal(runs[1][c], runs[0][c]), c
+        np.testing.assert_allclose(runs[2][c], runs[0][c], rtol=1e-12, atol=1e-12, err_msg=c)
 
 
 @pytest.mark.parametrize("name", SETS)
@@ -236,18 +243,58 @@ def test_omsimulator_passes_the_golden_trace_and_equals_our_jacobi_master(arm_ss
         np.testing.assert_allclose(trace[c], jacobi[name][c], rtol=1e-8, atol=1e-8, err_msg=c)
 
 
+LAGGED = "torque.v_applied_feedthrough"
+
+
+@pytest.fixture(scope="module")
+def jacobi_lagged(arm_ssp):
+    """Our fmpy master's trace of every set in Jacobi order with the torque block's
+    v_applied set at doStep (v_applied_feedthrough = false): libcosim's settings."""
+    return {name: engines.run({**ARM.values(name), LAGGED: False}, "fmpy", order="jacobi",
+                              ssp=arm_ssp) for name in SETS}
+
+
 @pytest.mark.libcosim
-def test_libcosim_does_not_carry_the_torque_blocks_feedthrough_and_the_arm_diverges(arm_ssp):
-    """Known limitation (docs/two-link-arm.md): libcosim 0.10 reads each FMU's outputs right
-    after its step and passes them on once per step, so the torque block's v_applied, which
-    depends directly on the arm's tau_applied, reaches the controllers one exchange late;
-    their observers take that mismatch for a disturbance and the arm diverges within 0.1 s.
-    Our Jacobi master, which reads v_applied again after the arm's step, runs the same set."""
+@pytest.mark.parametrize("name", SETS)
+def test_libcosim_passes_the_golden_trace_and_equals_our_jacobi_master(arm_ssp, jacobi_lagged,
+                                                                       tmp_path, name):
+    """libcosim reads outputs only after doStep: its engine runs the torque block with
+    v_applied_feedthrough = false, and then equals our Jacobi master with the same setting
+    to 1e-8 (measured: at most 7e-12, docs/two-link-arm.md) and passes the Jacobi
+    tolerances."""
+    trace = engines.run(ARM.values(name), "libcosim", order="jacobi", ssp=arm_ssp)
+    assert failures(trace, name, tmp_path, JACOBI) == []
+    for c in ARM.columns:
+        np.testing.assert_allclose(trace[c], jacobi_lagged[name][c], rtol=1e-8, atol=1e-8,
+                                   err_msg=c)
+
+
+@pytest.mark.libcosim
+def test_libcosim_with_the_feedthrough_setting_pairs_v_applied_late_and_the_arm_diverges(
+        arm_ssp):
+    """Negative control: with v_applied_feedthrough = true libcosim (which never reads
+    v_applied again after setting tau_applied) hands the controllers v_applied one step late;
+    their observers take that for a disturbance and the arm diverges within 0.1 s."""
+    from fxsmc.engines import libcosim
     v = ARM.values("nominal", stop=0.2)
-    with pytest.raises(SimulationError, match="the arm diverged"):
-        engines.run(v, "libcosim", order="jacobi", ssp=arm_ssp)
-    ours = engines.run(v, "fmpy", order="jacobi", ssp=arm_ssp)
-    assert np.max(np.abs(ours["q_1"])) < 1.5
+    with pytest.raises(SimulationError, match="diverged"):
+        libcosim.run(v, arm_ssp, feedthrough=True)
+
+
+def test_the_lagged_setting_in_gauss_seidel_order_fails_the_tube(arm_ssp, jacobi_lagged,
+                                                                 tmp_path):
+    """Negative control: v_applied_feedthrough = false is for Jacobi masters; in
+    Gauss-Seidel order it hands each controller the v of the step before the one the arm
+    integrated, which the run does not survive or the golden trace's tube catches. The
+    lagged mode in our Jacobi master passes (the same as libcosim's)."""
+    v = {**ARM.values("nominal"), LAGGED: False}
+    try:
+        trace = engines.run(v, "fmpy", ssp=arm_ssp)
+    except SimulationError:
+        trace = None
+    assert trace is None or {"d_hat_1", "d_hat_2"} & {
+        f[0] for f in failures(trace, "nominal", tmp_path, JACOBI)}
+    assert failures(jacobi_lagged["nominal"], "nominal", tmp_path, JACOBI) == []
 
 
 def test_the_cli_runs_a_set_per_joint_and_applies_it_to_the_right_joint(arm_ssp, library,
@@ -278,6 +325,11 @@ def test_the_cli_runs_a_set_per_joint_and_applies_it_to_the_right_joint(arm_ssp,
     (["--engine", "native"], "--engine native runs the single-link loop only"),
     (["--set", "controller3.lambda1=2"], "no component 'controller3'"),
     (["--set", "controller1.sigma=2"], "sigma = 2.0: must be in (0, 1)"),
+    # a name no component of the arm has, or a qualified one its component lacks
+    (["--set", "m=3"], "m: no component of TwoLinkArm has it"),
+    (["--set", "controller1.m1=3"], "controller1.m1: component 'controller1' of TwoLinkArm "
+                                    "has no parameter 'm1'"),
+    (["--set", "arm.m1_nominal=3"], "component 'arm' of TwoLinkArm has no parameter"),
 ])
 def test_the_cli_refuses_a_bad_arm_request_in_one_line(arm_ssp, tmp_path, capsys, argv,
                                                        message):

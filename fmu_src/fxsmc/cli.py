@@ -149,7 +149,7 @@ def cmd_scenarios(args):
     explicit = scenarios.overrides(args.show)
     print(f"{args.show}: {scenarios.SCENARIOS[args.show][0]}")
     print(f"{'name':18s} {'value':>12s} {'unit':12s} {'symbol':6s} {'valid':22s} description")
-    for p in parameters.TABLE:
+    for p in (p for p in parameters.TABLE if p.name in values):   # the loop's rows
         v = values[p.name]
         shown = f"{v:g}" if p.kind == "real" else str(v).lower()
         mark = "*" if p.name in explicit else " "

@@ -332,6 +332,12 @@ TABLE = (
     _p("arm_max_step", "arm", 1e-3, "largest internal RK4 step of the arm", "", "s"),
     # -- torque: the computed-torque law's nominal model of the arm ------------------------
     *_arm_rows("_nominal"),
+    _p("v_applied_feedthrough", "torque", True, "true: v1_applied, v2_applied are recomputed "
+       "whenever tau1_applied, tau2_applied are set (for masters that read an output again "
+       "after setting an input it depends on: fxsmc's fmpy master, OMSimulator); false: for "
+       "Jacobi masters that read outputs only after doStep (libcosim): each doStep outputs "
+       "the v of this block's previous step, the one the arm integrates next in Jacobi "
+       "order, with the actuator-limit correction of the step before"),
     # -- reference ------------------------------------------------------------------------
     _p("reference", "reference", "sine", "reference q_r: sine (ref_offset + ref_amplitude"
        "*sin(ref_frequency*t + ref_phase)) or constant (ref_offset)", choices=REFERENCES),
@@ -380,6 +386,23 @@ def resolve(overrides):
         if name not in overrides:
             values[name] = rule(values)
     return values
+
+
+# The single-link loop's components (ClosedLoop.ssp: FixedTimeSMC, Manipulator, Reference)
+# and the simulation's rows: all that a scenario's values hold (tests/test_ssp.py checks
+# this against the loop's models).
+SINGLE_LINK = ("controller", "observer", "plant", "reference", "simulation")
+
+
+def resolve_single_link(overrides):
+    """resolve() of the single-link loop's rows only. A row of another component (the
+    arm's) is refused: the loop has nothing to apply it to."""
+    for name in overrides:
+        if lookup(name).component not in SINGLE_LINK:
+            raise ParameterError(f"{name}: no component of ClosedLoop (the single-link loop) "
+                                 "has it")
+    return {k: v for k, v in resolve(overrides).items()
+            if BY_NAME[k].component in SINGLE_LINK}
 
 
 def markdown_table():

@@ -4,7 +4,7 @@ Every scenario starts from the parameter table's defaults, which are the paper's
 (Example 1 / Table 1: λ1 = λ2 = 3, σ = 0.5, k3 = 2.5, observer α = β = 10, σ = 0.5, k3 = 4;
 m = b = n = 1, q_r = sin t), with γ = 1 (the paper leaves γ open), h = 1 ms and 10 s.
 """
-from fxsmc.parameters import ParameterError, resolve
+from fxsmc.parameters import ParameterError, resolve_single_link
 
 SCENARIOS = {
     "example1-case1": ("Example 1, case 1: x(0) = (-1, 0), Example 1's disturbance",
@@ -48,4 +48,4 @@ def values(name, **changes):
     """The resolved parameter values of scenario `name`, with `changes` on top."""
     o = overrides(name)
     o.update(changes)
-    return resolve(o)
+    return resolve_single_link(o)

@@ -4,7 +4,11 @@ unit: its variables come from its descriptor, its work from fxsmc.arm.torque.
 v1_applied and v2_applied depend directly on tau1_applied and tau2_applied (declared in
 ModelStructure): setting either recomputes them from the last step's v, q2 and tau, so that
 a master which sets the arm's tau_applied after the arm's step hands each controller what
-the arm applied over that step before the controller's next step."""
+the arm applied over that step before the controller's next step. With
+v_applied_feedthrough = false (libcosim, which reads outputs only after doStep) they are
+instead set by doStep: the v of the previous step, which a Jacobi arm integrates over this
+one, plus the actuator-limit correction of the step before it (the tau_applied the arm has
+reported by then, paired with the tau it was given)."""
 import math
 
 from fxsmc.arm.torque import computed_torque
@@ -21,10 +25,11 @@ class ComputedTorque(Fmi2Slave):
     def exit_initialization_mode(self):
         self.law = computed_torque(self.table_values(COMPUTED_TORQUE.rows))
         self.last = (0.0, 0.0, 0.0, 0.0, 0.0)   # v1, v2, q2, tau1, tau2 of the last step
+        self.before = self.last                 # ... of the step before (lagged mode)
 
     def set_real(self, vrs, values):
         super().set_real(vrs, values)
-        if self.law is not None:
+        if self.law is not None and self.v_applied_feedthrough:
             self.publish_applied()
 
     def publish_applied(self):
@@ -37,8 +42,15 @@ class ComputedTorque(Fmi2Slave):
             self.fail(f"communication step size {step_size!r}: must be > 0")
         self.tau1, self.tau2 = self.law.tau(self.v1, self.v2, self.q1, self.q2, self.qd1,
                                             self.qd2)
-        self.last = (self.v1, self.v2, self.q2, self.tau1, self.tau2)
-        self.publish_applied()
+        if self.v_applied_feedthrough:
+            self.last = (self.v1, self.v2, self.q2, self.tau1, self.tau2)
+            self.publish_applied()
+        else:
+            # the previous step's v; the tau_applied known now answers the step before's tau
+            self.v1_applied, self.v2_applied = self.law.v_applied(
+                *self.last[:2], *self.before[2:], self.tau1_applied, self.tau2_applied)
+            self.before = self.last
+            self.last = (self.v1, self.v2, self.q2, self.tau1, self.tau2)
         outputs = (self.tau1, self.tau2, self.v1_applied, self.v2_applied)
         if not all(math.isfinite(x) for x in outputs):
             self.fail(f"an output overflowed at t = {current_time:g}: {outputs}")

@@ -27,13 +27,16 @@ int fx_model_initialize(FxModel *m, double t, char *msg, size_t size)
     p->b1 = v[VR_b1_nominal];
     p->b2 = v[VR_b2_nominal];
     p->g = v[VR_g_nominal];
+    m->feedthrough = v[VR_v_applied_feedthrough] != 0.0;
     memset(m->last, 0, sizeof m->last);
+    memset(m->before, 0, sizeof m->before);
     m->initialized = 1;
     return 0;
 }
 
 /* ComputedTorque.do_step: the inputs must be finite; tau for the v, q, q' at t, held by
-   the arm until t + h; then v_applied of this step and the inputs tau_applied; the outputs
+   the arm until t + h; then v_applied of this step and the inputs tau_applied (lagged:
+   of the previous step's v); the outputs
    must be finite (valid parameters and inputs can still overflow them: m1_nominal =
    1e308). */
 int fx_model_step(FxModel *m, double t, double h, char *msg, size_t size)
@@ -50,12 +53,23 @@ int fx_model_step(FxModel *m, double t, double h, char *msg, size_t size)
                   tau);
     v[VR_tau1] = tau[0];
     v[VR_tau2] = tau[1];
+    if (!m->feedthrough) {
+        /* lagged: the previous step's v, the step before's q2 and tau with tau_applied */
+        double w[2];
+        fx_torque_v_applied(&m->nominal, m->last[0], m->last[1], m->before[2],
+                            m->before[3], m->before[4], v[VR_tau1_applied],
+                            v[VR_tau2_applied], w);
+        v[VR_v1_applied] = w[0];
+        v[VR_v2_applied] = w[1];
+        memcpy(m->before, m->last, sizeof m->last);
+    }
     m->last[0] = v[VR_v1];
     m->last[1] = v[VR_v2];
     m->last[2] = v[VR_q2];
     m->last[3] = tau[0];
     m->last[4] = tau[1];
-    fx_torque_publish_applied(m);
+    if (m->feedthrough)
+        fx_torque_publish_applied(m);
     return fx_check_finite(fx_variables, v, outputs, sizeof outputs / sizeof outputs[0], t,
                            "the output overflowed", msg, size);
 }

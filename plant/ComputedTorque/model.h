@@ -12,7 +12,9 @@ typedef struct {
     /* Made when initialization ends (ComputedTorque.exit_initialization_mode): */
     int initialized;
     FxLinks nominal;
+    int feedthrough;                /* v_applied_feedthrough */
     double last[5];                 /* v1, v2, q2, tau1, tau2 of the last step */
+    double before[5];               /* ... of the step before (lagged mode) */
 } FxModel;
 
 /* ComputedTorque.publish_applied: v1_applied, v2_applied of the last step and the torques
@@ -32,7 +34,7 @@ static inline void fx_torque_publish_applied(FxModel *m)
 static inline void fx_model_set(FxModel *m, unsigned vr, double value)
 {
     m->v[vr] = value;
-    if (m->initialized && (vr == VR_tau1_applied || vr == VR_tau2_applied))
+    if (m->initialized && m->feedthrough && (vr == VR_tau1_applied || vr == VR_tau2_applied))
         fx_torque_publish_applied(m);
 }
 

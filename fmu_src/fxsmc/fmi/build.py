@@ -35,8 +35,11 @@ def source_folders():
     to rebuild (the glue, each model's folder, the engine's C, the C host, the SSP's), and
     the golden traces with their tolerance files, which `fxsmc validate-fmu` reads."""
     from fxsmc.fmi import engine_library, host
-    return [native.GLUE, *(m.folder for m in models.MODELS), engine_library.ENGINE,
-            str(Path(host.HOST).parent), *(s.sources for s in SYSTEMS), resources.GOLDEN]
+    folders = [native.GLUE, *(m.folder for m in models.MODELS), engine_library.ENGINE,
+               str(Path(host.HOST).parent), *(s.sources for s in SYSTEMS), resources.GOLDEN]
+    # a folder inside another one (ssp/TwoLinkArm in ssp) comes with it
+    return [f for f in folders
+            if not any(Path(f).is_relative_to(o) and f != o for o in folders)]
 
 
 def fmu_files():

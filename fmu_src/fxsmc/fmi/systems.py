@@ -72,7 +72,7 @@ class SystemSpec:
         names (other than step and stop) set every component that has them, in the order
         given (a later value wins: `--set lambda1=5 --set controller2.lambda1=4`)."""
         if not self.per_component:
-            return parameters.resolve(values)
+            return parameters.resolve_single_link(values)
         out = {"system": self.name}
         for key, value in values.items():
             if key == "system":
@@ -82,6 +82,9 @@ class SystemSpec:
             if comp and comp not in self.components:
                 raise parameters.ParameterError(f"{key}: {self.name} has no component "
                                                 f"{comp!r} (one of: {', '.join(self.components)})")
+            if comp and row not in self.components[comp].rows:
+                raise parameters.ParameterError(f"{key}: component {comp!r} of {self.name} "
+                                                f"has no parameter {name!r}")
             row.check(value)
             if comp or row.component == "simulation":
                 out[key] = value
@@ -211,7 +214,7 @@ def _two_link_arm():
         "TwoLinkArm",
         "A planar two-link arm under computed torque, one fixed-time sliding-mode controller "
         "(FixedTimeSMC, unchanged) per joint commanding that joint's acceleration",
-        "ssp-two-link-arm", comps, _arm_connections(), _arm_trace(),
+        "ssp/TwoLinkArm", comps, _arm_connections(), _arm_trace(),
         frozenset({"controller1", "controller2", "torque"}),
         ("controller1", "controller2", "torque", "arm"),
         tuple(joint_column(s, i) for i in JOINTS for s in ("q", "qd")),
