@@ -44,13 +44,14 @@ for f in "${fmus[@]}"; do
     --out "$work/validate/$(basename "$f" .fmu)"
 done
 
-# 4. Our two-link arm (docs/two-link-arm.md): every set, Gauss-Seidel and Jacobi orders.
+# 4. Our two-link arm (docs/two-link-arm.md): every set, Gauss-Seidel and Jacobi orders
+#    (fmpy, libcosim, OMSimulator).
 if [ -z "$fmu" ]; then
   arm=tests/reference/two-link-arm
   for set in $(python -c "from fxsmc.fmi import systems; print(' '.join(systems.TWO_LINK_ARM.set_names()))"); do
     fxsmc simulate --ssp "$work/out/TwoLinkArm.ssp" --parameter-set "$set" --engine fmpy --out "$work/arm/fmpy/$set"
     fxsmc validate "$work/arm/fmpy/$set/trace.csv" --reference "$arm/$set.csv.gz" --tolerances "$arm/tolerances-gauss-seidel.json"
-    for engine in fmpy-jacobi $(case $jacobi in *omsimulator*) echo omsimulator;; esac); do
+    for engine in fmpy-jacobi libcosim $(case $jacobi in *omsimulator*) echo omsimulator;; esac); do
       fxsmc simulate --ssp "$work/out/TwoLinkArm.ssp" --parameter-set "$set" --engine "${engine%-jacobi}" --order jacobi --out "$work/arm/$engine/$set"
       fxsmc validate "$work/arm/$engine/$set/trace.csv" --reference "$arm/$set.csv.gz" --tolerances "$arm/tolerances-jacobi.json"
     done

@@ -25,7 +25,7 @@ class ComputedTorque(Fmi2Slave):
     def exit_initialization_mode(self):
         self.law = computed_torque(self.table_values(COMPUTED_TORQUE.rows))
         self.last = (0.0, 0.0, 0.0, 0.0, 0.0)   # v1, v2, q2, tau1, tau2 of the last step
-        self.before = self.last                 # ... of the step before (lagged mode)
+        self.before = None                      # ... of the step before (lagged mode)
 
     def set_real(self, vrs, values):
         super().set_real(vrs, values)
@@ -36,10 +36,20 @@ class ComputedTorque(Fmi2Slave):
         self.v1_applied, self.v2_applied = self.law.v_applied(
             *self.last, self.tau1_applied, self.tau2_applied)
 
+    def start_record(self):
+        """Lagged mode, first step: the record of the step before it, whose tau is our start
+        tau (the arm integrates it over the first step), in v as the law sees it at q now."""
+        q = (self.q1, self.q2, self.qd1, self.qd2)
+        v = self.law.v_applied(0.0, 0.0, self.q2, *self.law.tau(0.0, 0.0, *q), self.tau1,
+                               self.tau2)
+        return (*v, self.q2, self.tau1, self.tau2)
+
     def do_step(self, current_time, step_size):
         self.check_inputs(INPUTS, current_time)
         if not step_size > 0.0:
             self.fail(f"communication step size {step_size!r}: must be > 0")
+        if not self.v_applied_feedthrough and self.before is None:
+            self.last = self.before = self.start_record()
         self.tau1, self.tau2 = self.law.tau(self.v1, self.v2, self.q1, self.q2, self.qd1,
                                             self.qd2)
         if self.v_applied_feedthrough:

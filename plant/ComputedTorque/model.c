@@ -30,8 +30,28 @@ int fx_model_initialize(FxModel *m, double t, char *msg, size_t size)
     m->feedthrough = v[VR_v_applied_feedthrough] != 0.0;
     memset(m->last, 0, sizeof m->last);
     memset(m->before, 0, sizeof m->before);
+    m->stepped = 0;
     m->initialized = 1;
     return 0;
+}
+
+/* ComputedTorque.start_record: lagged mode, first step: the record of the step before it,
+   whose tau is the start tau (the arm integrates it over the first step), in v as the law
+   sees it at q now. */
+static void start_record(FxModel *m)
+{
+    const double *v = m->v;
+    double tau0[2], w[2];
+    fx_torque_tau(&m->nominal, 0.0, 0.0, v[VR_q1], v[VR_q2], v[VR_qd1], v[VR_qd2], tau0);
+    fx_torque_v_applied(&m->nominal, 0.0, 0.0, v[VR_q2], tau0[0], tau0[1], v[VR_tau1],
+                        v[VR_tau2], w);
+    m->last[0] = w[0];
+    m->last[1] = w[1];
+    m->last[2] = v[VR_q2];
+    m->last[3] = v[VR_tau1];
+    m->last[4] = v[VR_tau2];
+    memcpy(m->before, m->last, sizeof m->last);
+    m->stepped = 1;
 }
 
 /* ComputedTorque.do_step: the inputs must be finite; tau for the v, q, q' at t, held by
@@ -56,6 +76,8 @@ int fx_model_step(FxModel *m, double t, double h, char *msg, size_t size)
     if (!m->feedthrough) {
         /* lagged: the previous step's v, the step before's q2 and tau with tau_applied */
         double w[2];
+        if (!m->stepped)
+            start_record(m);
         fx_torque_v_applied(&m->nominal, m->last[0], m->last[1], m->before[2],
                             m->before[3], m->before[4], v[VR_tau1_applied],
                             v[VR_tau2_applied], w);

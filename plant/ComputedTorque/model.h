@@ -15,6 +15,7 @@ typedef struct {
     int feedthrough;                /* v_applied_feedthrough */
     double last[5];                 /* v1, v2, q2, tau1, tau2 of the last step */
     double before[5];               /* ... of the step before (lagged mode) */
+    int stepped;                    /* lagged mode: last and before hold steps */
 } FxModel;
 
 /* ComputedTorque.publish_applied: v1_applied, v2_applied of the last step and the torques

@@ -215,7 +215,8 @@ def _applied_signal(joint):
                   f"what the arm applied over the last step in joint {j}'s acceleration "
                   f"units, v{j} + (M^(q)^-1 (tau_applied - tau))_{j} of that step: connect to "
                   f"joint {j}'s controller's u_applied. Depends directly on tau1_applied and "
-                  f"tau2_applied (set them after the arm's step)")
+                  f"tau2_applied (set them after the arm's step); with "
+                  f"v_applied_feedthrough = false set at doStep instead (libcosim)")
 
 
 COMPUTED_TORQUE = Model(
