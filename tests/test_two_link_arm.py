@@ -246,26 +246,29 @@ def test_omsimulator_passes_the_golden_trace_and_equals_our_jacobi_master(arm_ss
 LAGGED = "torque.v_applied_feedthrough"
 
 
-@pytest.fixture(scope="module")
-def jacobi_lagged(arm_ssp):
-    """Our fmpy master's trace of every set in Jacobi order with the torque block's
-    v_applied set at doStep (v_applied_feedthrough = false): libcosim's settings."""
-    return {name: engines.run({**ARM.values(name), LAGGED: False}, "fmpy", order="jacobi",
-                              ssp=arm_ssp) for name in SETS}
+@pytest.mark.parametrize("name", SETS)
+def test_the_lagged_torque_block_equals_the_feedthrough_in_our_jacobi_master(arm_ssp, jacobi,
+                                                                             name):
+    """v_applied_feedthrough = false (libcosim's setting) computes at doStep what re-reading
+    v_applied after the arm's step gives: bit for bit while nothing saturates (no set
+    does)."""
+    lagged = engines.run({**ARM.values(name), LAGGED: False}, "fmpy", order="jacobi",
+                         ssp=arm_ssp)
+    for c in ARM.columns:
+        assert np.array_equal(lagged[c], jacobi[name][c]), c
 
 
 @pytest.mark.libcosim
 @pytest.mark.parametrize("name", SETS)
-def test_libcosim_passes_the_golden_trace_and_equals_our_jacobi_master(arm_ssp, jacobi_lagged,
+def test_libcosim_passes_the_golden_trace_and_equals_our_jacobi_master(arm_ssp, jacobi,
                                                                        tmp_path, name):
     """libcosim reads outputs only after doStep: its engine runs the torque block with
-    v_applied_feedthrough = false, and then equals our Jacobi master with the same setting
-    to 1e-8 (measured: at most 7e-12, docs/two-link-arm.md) and passes the Jacobi
-    tolerances."""
+    v_applied_feedthrough = false; it then equals our Jacobi master to 1e-8 (measured: at
+    most 4e-11 relative, docs/two-link-arm.md) and passes the Jacobi tolerances."""
     trace = engines.run(ARM.values(name), "libcosim", order="jacobi", ssp=arm_ssp)
     assert failures(trace, name, tmp_path, JACOBI) == []
     for c in ARM.columns:
-        np.testing.assert_allclose(trace[c], jacobi_lagged[name][c], rtol=1e-8, atol=1e-8,
+        np.testing.assert_allclose(trace[c], jacobi[name][c], rtol=1e-8, atol=1e-8,
                                    err_msg=c)
 
 
@@ -276,25 +279,21 @@ def test_libcosim_with_the_feedthrough_setting_pairs_v_applied_late_and_the_arm_
     v_applied again after setting tau_applied) hands the controllers v_applied one step late;
     their observers take that for a disturbance and the arm diverges within 0.1 s."""
     from fxsmc.engines import libcosim
-    v = ARM.values("nominal", stop=0.2)
     with pytest.raises(SimulationError, match="diverged"):
-        libcosim.run(v, arm_ssp, feedthrough=True)
+        libcosim.run(ARM.values("nominal", stop=0.2), arm_ssp, feedthrough=True)
 
 
-def test_the_lagged_setting_in_gauss_seidel_order_fails_the_tube(arm_ssp, jacobi_lagged,
-                                                                 tmp_path):
-    """Negative control: v_applied_feedthrough = false is for Jacobi masters; in
-    Gauss-Seidel order it hands each controller the v of the step before the one the arm
-    integrated, which the run does not survive or the golden trace's tube catches. The
-    lagged mode in our Jacobi master passes (the same as libcosim's)."""
+def test_the_lagged_setting_in_gauss_seidel_order_is_refused_by_the_tube(arm_ssp, tmp_path):
+    """Negative control: in Gauss-Seidel order the arm integrates the torque block's tau of
+    the same step, so the lagged setting pairs v_applied with the step before: the run
+    diverges or the golden trace's tube catches it."""
     v = {**ARM.values("nominal"), LAGGED: False}
     try:
         trace = engines.run(v, "fmpy", ssp=arm_ssp)
     except SimulationError:
-        trace = None
-    assert trace is None or {"d_hat_1", "d_hat_2"} & {
-        f[0] for f in failures(trace, "nominal", tmp_path, JACOBI)}
-    assert failures(jacobi_lagged["nominal"], "nominal", tmp_path, JACOBI) == []
+        return
+    assert {"d_hat_1", "d_hat_2"} & {f[0] for f in failures(trace, "nominal", tmp_path,
+                                                            JACOBI)}
 
 
 def test_the_cli_runs_a_set_per_joint_and_applies_it_to_the_right_joint(arm_ssp, library,

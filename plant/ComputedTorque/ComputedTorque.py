@@ -5,10 +5,11 @@ v1_applied and v2_applied depend directly on tau1_applied and tau2_applied (decl
 ModelStructure): setting either recomputes them from the last step's v, q2 and tau, so that
 a master which sets the arm's tau_applied after the arm's step hands each controller what
 the arm applied over that step before the controller's next step. With
-v_applied_feedthrough = false (libcosim, which reads outputs only after doStep) they are
-instead set by doStep: the v of the previous step, which a Jacobi arm integrates over this
-one, plus the actuator-limit correction of the step before it (the tau_applied the arm has
-reported by then, paired with the tau it was given)."""
+v_applied_feedthrough = false (libcosim, which reads outputs only after doStep) doStep sets
+them instead, with tau_applied = the tau of our previous step (what a Jacobi arm integrates
+over the coming one) plus the actuator limit's difference the arm reported for the tau
+before it: the same numbers as re-reading them after the arm's step, while nothing
+saturates."""
 import math
 
 from fxsmc.arm.torque import computed_torque
@@ -25,7 +26,8 @@ class ComputedTorque(Fmi2Slave):
     def exit_initialization_mode(self):
         self.law = computed_torque(self.table_values(COMPUTED_TORQUE.rows))
         self.last = (0.0, 0.0, 0.0, 0.0, 0.0)   # v1, v2, q2, tau1, tau2 of the last step
-        self.before = None                      # ... of the step before (lagged mode)
+        # lagged mode: our tau of the last step and of the one before (start: our start tau)
+        self.tau_last = self.tau_before = (self.tau1, self.tau2)
 
     def set_real(self, vrs, values):
         super().set_real(vrs, values)
@@ -36,31 +38,23 @@ class ComputedTorque(Fmi2Slave):
         self.v1_applied, self.v2_applied = self.law.v_applied(
             *self.last, self.tau1_applied, self.tau2_applied)
 
-    def start_record(self):
-        """Lagged mode, first step: the record of the step before it, whose tau is our start
-        tau (the arm integrates it over the first step), in v as the law sees it at q now."""
-        q = (self.q1, self.q2, self.qd1, self.qd2)
-        v = self.law.v_applied(0.0, 0.0, self.q2, *self.law.tau(0.0, 0.0, *q), self.tau1,
-                               self.tau2)
-        return (*v, self.q2, self.tau1, self.tau2)
-
     def do_step(self, current_time, step_size):
         self.check_inputs(INPUTS, current_time)
         if not step_size > 0.0:
             self.fail(f"communication step size {step_size!r}: must be > 0")
-        if not self.v_applied_feedthrough and self.before is None:
-            self.last = self.before = self.start_record()
         self.tau1, self.tau2 = self.law.tau(self.v1, self.v2, self.q1, self.q2, self.qd1,
                                             self.qd2)
+        self.last = (self.v1, self.v2, self.q2, self.tau1, self.tau2)
         if self.v_applied_feedthrough:
-            self.last = (self.v1, self.v2, self.q2, self.tau1, self.tau2)
             self.publish_applied()
         else:
-            # the previous step's v; the tau_applied known now answers the step before's tau
-            self.v1_applied, self.v2_applied = self.law.v_applied(
-                *self.last[:2], *self.before[2:], self.tau1_applied, self.tau2_applied)
-            self.before = self.last
-            self.last = (self.v1, self.v2, self.q2, self.tau1, self.tau2)
+            # A Jacobi arm integrates our last tau over the coming step: that is what the
+            # controllers' next step must see as applied; the arm's limit enters by the
+            # difference it reported for the tau before (tau_applied now answers that one).
+            applied = [t + (a - b) for t, a, b in zip(
+                self.tau_last, (self.tau1_applied, self.tau2_applied), self.tau_before)]
+            self.v1_applied, self.v2_applied = self.law.v_applied(*self.last, *applied)
+            self.tau_before, self.tau_last = self.tau_last, (self.tau1, self.tau2)
         outputs = (self.tau1, self.tau2, self.v1_applied, self.v2_applied)
         if not all(math.isfinite(x) for x in outputs):
             self.fail(f"an output overflowed at t = {current_time:g}: {outputs}")

@@ -29,35 +29,17 @@ int fx_model_initialize(FxModel *m, double t, char *msg, size_t size)
     p->g = v[VR_g_nominal];
     m->feedthrough = v[VR_v_applied_feedthrough] != 0.0;
     memset(m->last, 0, sizeof m->last);
-    memset(m->before, 0, sizeof m->before);
-    m->stepped = 0;
+    m->tau_last[0] = m->tau_before[0] = v[VR_tau1];
+    m->tau_last[1] = m->tau_before[1] = v[VR_tau2];
     m->initialized = 1;
     return 0;
 }
 
-/* ComputedTorque.start_record: lagged mode, first step: the record of the step before it,
-   whose tau is the start tau (the arm integrates it over the first step), in v as the law
-   sees it at q now. */
-static void start_record(FxModel *m)
-{
-    const double *v = m->v;
-    double tau0[2], w[2];
-    fx_torque_tau(&m->nominal, 0.0, 0.0, v[VR_q1], v[VR_q2], v[VR_qd1], v[VR_qd2], tau0);
-    fx_torque_v_applied(&m->nominal, 0.0, 0.0, v[VR_q2], tau0[0], tau0[1], v[VR_tau1],
-                        v[VR_tau2], w);
-    m->last[0] = w[0];
-    m->last[1] = w[1];
-    m->last[2] = v[VR_q2];
-    m->last[3] = v[VR_tau1];
-    m->last[4] = v[VR_tau2];
-    memcpy(m->before, m->last, sizeof m->last);
-    m->stepped = 1;
-}
-
 /* ComputedTorque.do_step: the inputs must be finite; tau for the v, q, q' at t, held by
-   the arm until t + h; then v_applied of this step and the inputs tau_applied (lagged:
-   of the previous step's v); the outputs
-   must be finite (valid parameters and inputs can still overflow them: m1_nominal =
+   the arm until t + h; then v_applied of this step and the inputs tau_applied (lagged
+   mode, v_applied_feedthrough = false: and the tau_applied a Jacobi arm will have
+   integrated, our last tau plus the limit's last reported difference); the outputs must be
+   finite (valid parameters and inputs can still overflow them: m1_nominal =
    1e308). */
 int fx_model_step(FxModel *m, double t, double h, char *msg, size_t size)
 {
@@ -73,25 +55,27 @@ int fx_model_step(FxModel *m, double t, double h, char *msg, size_t size)
                   tau);
     v[VR_tau1] = tau[0];
     v[VR_tau2] = tau[1];
-    if (!m->feedthrough) {
-        /* lagged: the previous step's v, the step before's q2 and tau with tau_applied */
-        double w[2];
-        if (!m->stepped)
-            start_record(m);
-        fx_torque_v_applied(&m->nominal, m->last[0], m->last[1], m->before[2],
-                            m->before[3], m->before[4], v[VR_tau1_applied],
-                            v[VR_tau2_applied], w);
-        v[VR_v1_applied] = w[0];
-        v[VR_v2_applied] = w[1];
-        memcpy(m->before, m->last, sizeof m->last);
-    }
     m->last[0] = v[VR_v1];
     m->last[1] = v[VR_v2];
     m->last[2] = v[VR_q2];
     m->last[3] = tau[0];
     m->last[4] = tau[1];
-    if (m->feedthrough)
+    if (m->feedthrough) {
         fx_torque_publish_applied(m);
+    } else {
+        /* lagged: applied = our last tau (what a Jacobi arm integrates next) plus the
+           limit's difference the arm reported for the tau before it */
+        double w[2];
+        double a1 = m->tau_last[0] + (v[VR_tau1_applied] - m->tau_before[0]);
+        double a2 = m->tau_last[1] + (v[VR_tau2_applied] - m->tau_before[1]);
+        fx_torque_v_applied(&m->nominal, m->last[0], m->last[1], m->last[2], m->last[3],
+                            m->last[4], a1, a2, w);
+        v[VR_v1_applied] = w[0];
+        v[VR_v2_applied] = w[1];
+        memcpy(m->tau_before, m->tau_last, sizeof m->tau_last);
+        m->tau_last[0] = tau[0];
+        m->tau_last[1] = tau[1];
+    }
     return fx_check_finite(fx_variables, v, outputs, sizeof outputs / sizeof outputs[0], t,
                            "the output overflowed", msg, size);
 }

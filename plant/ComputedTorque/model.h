@@ -14,8 +14,8 @@ typedef struct {
     FxLinks nominal;
     int feedthrough;                /* v_applied_feedthrough */
     double last[5];                 /* v1, v2, q2, tau1, tau2 of the last step */
-    double before[5];               /* ... of the step before (lagged mode) */
-    int stepped;                    /* lagged mode: last and before hold steps */
+    double tau_last[2];             /* lagged mode: our tau of the last step, */
+    double tau_before[2];           /* and of the one before (start: our start tau) */
 } FxModel;
 
 /* ComputedTorque.publish_applied: v1_applied, v2_applied of the last step and the torques
