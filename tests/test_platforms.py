@@ -241,10 +241,12 @@ def test_host_check_on_each_platform(fmus, hosts, platform, request):
 def arm_drive_header():
     """arm_drive.h for tests/arm/drive.c: the arm's and the torque's value references and
     FMI 3.0 tokens, prefixed (ARM_VR_q1, TORQUE_INSTANTIATION_TOKEN)."""
-    from fxsmc.fmi.model_description import model_description_fmi3, variables
+    from fxsmc.fmi.model_description import (model_description_fmi2, model_description_fmi3,
+                                             variables)
     lines = []
     for prefix, model in (("ARM", models.TWO_LINK_ARM), ("TORQUE", models.COMPUTED_TORQUE)):
         lines.append(f'#define {prefix}_INSTANTIATION_TOKEN "{model_description_fmi3(model)[1]}"')
+        lines.append(f'#define {prefix}_GUID "{model_description_fmi2(model)[1]}"')
         lines += [f"#define {prefix}_VR_{v.name} {v.vr}" for v in variables(model)]
     return "\n".join(lines) + "\n"
 
@@ -279,26 +281,31 @@ def arm_drives(tmp_path_factory):
     out, built = tmp_path_factory.mktemp("arm-drive"), {}
     (out / "arm_drive.h").write_text(arm_drive_header())
 
-    def get(platform):
+    def get(platform, version=3):
         compiler(platform)
-        if platform.name not in built:
-            built[platform.name] = platforms.compile_executable(
-                platform, Path(__file__).parent / "arm" / "drive.c",
-                out / f"drive-{platform.name}", include_dirs=[native.fmi_headers(), out])
-        return built[platform.name]
+        key = (platform.name, version)
+        if key not in built:
+            built[key] = platforms.compile_executable(
+                platform, Path(__file__).parent / "arm" / ("drive.c" if version == 3 else
+                                                           "drive2.c"),
+                out / f"drive{version}-{platform.name}",
+                include_dirs=[native.fmi_headers(), out])
+        return built[key]
     return get
 
 
-@pytest.mark.parametrize("platform", [pytest.param(p, id=p.name, marks=platform_marks(p))
-                                      for p in platforms.PLATFORMS if p.folder(3)])
-def test_the_arm_fmus_run_on_every_platform(fmus, arm_drives, platform, request):
-    """TwoLinkArm and ComputedTorque (their FMI 3.0 binaries) in a loop with jumps, noise,
-    saturation and the torque's feedthrough, run by a plain C program on each platform:
-    the library's numbers bit for bit on Linux (x86-64, aarch64 under qemu), to REL_TOL
-    under wine (mingw-w64's own sin and cos)."""
-    libs = [library(fmus, platform, 3, m) for m in (models.TWO_LINK_ARM,
-                                                    models.COMPUTED_TORQUE)]
-    cmd = [*runner(platform, request), str(arm_drives(platform)), *map(str, libs)]
+@pytest.mark.parametrize("platform, version", [
+    pytest.param(p, v, id=f"{p.name}-fmi{v}", marks=platform_marks(p))
+    for p in platforms.PLATFORMS for v in (2, 3) if p.folder(v)])
+def test_the_arm_fmus_run_on_every_platform(fmus, arm_drives, platform, version, request):
+    """TwoLinkArm and ComputedTorque (their FMI 3.0 binaries on every platform, their FMI
+    2.0 ones on linux64 and win64) in a loop with jumps, noise, saturation and the torque's
+    feedthrough, run by a plain C program on each platform: the library's numbers bit for
+    bit on Linux (x86-64, aarch64 under qemu), to REL_TOL under wine (mingw-w64's own sin
+    and cos)."""
+    libs = [library(fmus, platform, version, m) for m in (models.TWO_LINK_ARM,
+                                                          models.COMPUTED_TORQUE)]
+    cmd = [*runner(platform, request), str(arm_drives(platform, version)), *map(str, libs)]
     run = subprocess.run(cmd, env=platform.run_env(NO_PYTHON_ENV), capture_output=True,
                          text=True, timeout=300)
     assert run.returncode == 0, run.stderr

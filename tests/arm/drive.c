@@ -1,5 +1,6 @@
 /* drive.c: the two-link arm's native FMUs (TwoLinkArm, ComputedTorque: their FMI 3.0
-   binaries, which every platform ships) driven with no Python, for tests/test_platforms.py:
+   binaries, which every platform ships, or with FX_DRIVE_FMI2 defined (drive2.c) their
+   FMI 2.0 ones, linux64 and win64) driven with no Python, for tests/test_platforms.py:
    built for each platform and run natively, under wine or under qemu-aarch64.
 
        drive <TwoLinkArm binary> <ComputedTorque binary>
@@ -25,10 +26,30 @@
 #include <stdlib.h>
 #include <string.h>
 
+#ifdef FX_DRIVE_FMI2
+#include "fmi2FunctionTypes.h"
+typedef fmi2ValueReference Vr;
+#define TOKEN(prefix) prefix##_GUID
+#else
 #include "fmi3FunctionTypes.h"
+typedef fmi3ValueReference Vr;
+#define TOKEN(prefix) prefix##_INSTANTIATION_TOKEN
+#endif
 #include "arm_drive.h"
 
 typedef struct {
+#ifdef FX_DRIVE_FMI2
+    fmi2InstantiateTYPE *instantiate;
+    fmi2SetupExperimentTYPE *setup;
+    fmi2EnterInitializationModeTYPE *enter;
+    fmi2ExitInitializationModeTYPE *exit_init;
+    fmi2SetRealTYPE *set;
+    fmi2SetIntegerTYPE *set_int;
+    fmi2GetRealTYPE *get;
+    fmi2DoStepTYPE *step;
+    fmi2FreeInstanceTYPE *free_instance;
+    fmi2Component c;
+#else
     fmi3InstantiateCoSimulationTYPE *instantiate;
     fmi3EnterInitializationModeTYPE *enter;
     fmi3ExitInitializationModeTYPE *exit_init;
@@ -38,6 +59,7 @@ typedef struct {
     fmi3DoStepTYPE *step;
     fmi3FreeInstanceTYPE *free_instance;
     fmi3Instance c;
+#endif
 } Fmu;
 
 static void (*sym(void *lib, const char *name))(void)
@@ -57,13 +79,25 @@ static void (*sym(void *lib, const char *name))(void)
     return f;
 }
 
-static void check(fmi3Status s, const char *what)
+static void check(int s, const char *what)
 {
-    if (s != fmi3OK) {
-        fprintf(stderr, "drive: %s returned %d\n", what, (int)s);
+    if (s != 0) {       /* fmi2OK = fmi3OK = 0 */
+        fprintf(stderr, "drive: %s returned %d\n", what, s);
         exit(1);
     }
 }
+
+#ifdef FX_DRIVE_FMI2
+static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status,
+                   fmi2String category, fmi2String message, ...)
+{
+    (void)env;
+    (void)category;
+    fprintf(stderr, "drive: %s (%d): %s\n", name, (int)status, message);
+}
+
+static const fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
+#endif
 
 static Fmu load(const char *path, const char *token)
 {
@@ -77,6 +111,19 @@ static Fmu load(const char *path, const char *token)
         fprintf(stderr, "drive: cannot load %s\n", path);
         exit(1);
     }
+#ifdef FX_DRIVE_FMI2
+    u.instantiate = (fmi2InstantiateTYPE *)sym(lib, "fmi2Instantiate");
+    u.setup = (fmi2SetupExperimentTYPE *)sym(lib, "fmi2SetupExperiment");
+    u.enter = (fmi2EnterInitializationModeTYPE *)sym(lib, "fmi2EnterInitializationMode");
+    u.exit_init = (fmi2ExitInitializationModeTYPE *)sym(lib, "fmi2ExitInitializationMode");
+    u.set = (fmi2SetRealTYPE *)sym(lib, "fmi2SetReal");
+    u.set_int = (fmi2SetIntegerTYPE *)sym(lib, "fmi2SetInteger");
+    u.get = (fmi2GetRealTYPE *)sym(lib, "fmi2GetReal");
+    u.step = (fmi2DoStepTYPE *)sym(lib, "fmi2DoStep");
+    u.free_instance = (fmi2FreeInstanceTYPE *)sym(lib, "fmi2FreeInstance");
+    u.c = u.instantiate("drive", fmi2CoSimulation, token, NULL, &callbacks, fmi2False,
+                        fmi2False);
+#else
     u.instantiate = (fmi3InstantiateCoSimulationTYPE *)sym(lib, "fmi3InstantiateCoSimulation");
     u.enter = (fmi3EnterInitializationModeTYPE *)sym(lib, "fmi3EnterInitializationMode");
     u.exit_init = (fmi3ExitInitializationModeTYPE *)sym(lib, "fmi3ExitInitializationMode");
@@ -87,17 +134,52 @@ static Fmu load(const char *path, const char *token)
     u.free_instance = (fmi3FreeInstanceTYPE *)sym(lib, "fmi3FreeInstance");
     u.c = u.instantiate("drive", token, NULL, fmi3False, fmi3False, fmi3False, fmi3False, NULL,
                         0, NULL, NULL, NULL);
+#endif
     if (u.c == NULL) {
         fprintf(stderr, "drive: cannot instantiate %s\n", path);
         exit(1);
     }
+#ifdef FX_DRIVE_FMI2
+    check(u.setup(u.c, fmi2False, 0.0, 0.0, fmi2False, 0.0), "setupExperiment");
+    check(u.enter(u.c), "enterInitializationMode");
+#else
     check(u.enter(u.c, fmi3False, 0.0, 0.0, fmi3False, 0.0), "enterInitializationMode");
+#endif
     return u;
 }
 
-static void set1(Fmu *u, fmi3ValueReference vr, double x)
+static void set_reals(Fmu *u, const Vr *vr, size_t n, const double *x)
 {
-    check(u->set(u->c, &vr, 1, &x, 1), "setFloat64");
+#ifdef FX_DRIVE_FMI2
+    check(u->set(u->c, vr, n, x), "setReal");
+#else
+    check(u->set(u->c, vr, n, x, n), "setFloat64");
+#endif
+}
+
+static void get_reals(Fmu *u, const Vr *vr, size_t n, double *x)
+{
+#ifdef FX_DRIVE_FMI2
+    check(u->get(u->c, vr, n, x), "getReal");
+#else
+    check(u->get(u->c, vr, n, x, n), "getFloat64");
+#endif
+}
+
+static void set_choice(Fmu *u, Vr vr, int value)
+{
+#ifdef FX_DRIVE_FMI2
+    fmi2Integer x = value;
+    check(u->set_int(u->c, &vr, 1, &x), "setInteger");
+#else
+    fmi3Int64 x = value;
+    check(u->set_int(u->c, &vr, 1, &x, 1), "setInt64");
+#endif
+}
+
+static void set1(Fmu *u, Vr vr, double x)
+{
+    set_reals(u, &vr, 1, &x);
 }
 
 static void print_bits(double x, char end)
@@ -109,27 +191,29 @@ static void print_bits(double x, char end)
 
 static void step(Fmu *u, double t, double h)
 {
+#ifdef FX_DRIVE_FMI2
+    check(u->step(u->c, t, h, fmi2True), "doStep");
+#else
     fmi3Boolean event, terminate, early;
     fmi3Float64 last;
     check(u->step(u->c, t, h, fmi3True, &event, &terminate, &early, &last), "doStep");
+#endif
 }
 
 int main(int argc, char **argv)
 {
-    static const fmi3ValueReference arm_out[8] = {ARM_VR_q1, ARM_VR_q2, ARM_VR_qd1, ARM_VR_qd2,
+    static const Vr arm_out[8] = {ARM_VR_q1, ARM_VR_q2, ARM_VR_qd1, ARM_VR_qd2,
                                                   ARM_VR_d1, ARM_VR_d2, ARM_VR_tau1_applied,
                                                   ARM_VR_tau2_applied};
-    static const fmi3ValueReference arm_in[2] = {ARM_VR_tau1, ARM_VR_tau2};
-    static const fmi3ValueReference torque_in[6] = {TORQUE_VR_v1, TORQUE_VR_v2, TORQUE_VR_q1,
+    static const Vr arm_in[2] = {ARM_VR_tau1, ARM_VR_tau2};
+    static const Vr torque_in[6] = {TORQUE_VR_v1, TORQUE_VR_v2, TORQUE_VR_q1,
                                                     TORQUE_VR_q2, TORQUE_VR_qd1,
                                                     TORQUE_VR_qd2};
-    static const fmi3ValueReference torque_out[4] = {TORQUE_VR_tau1, TORQUE_VR_tau2,
+    static const Vr torque_out[4] = {TORQUE_VR_tau1, TORQUE_VR_tau2,
                                                      TORQUE_VR_v1_applied,
                                                      TORQUE_VR_v2_applied};
-    static const fmi3ValueReference torque_applied[2] = {TORQUE_VR_tau1_applied,
+    static const Vr torque_applied[2] = {TORQUE_VR_tau1_applied,
                                                          TORQUE_VR_tau2_applied};
-    const fmi3ValueReference disturbance2 = ARM_VR_disturbance2;
-    const fmi3Int64 example1 = 4;
     const double h = 3e-3;
     double arm[8], torque[4], in[6];
     Fmu a, q;
@@ -139,9 +223,9 @@ int main(int argc, char **argv)
         fprintf(stderr, "usage: drive <TwoLinkArm binary> <ComputedTorque binary>\n");
         return 2;
     }
-    a = load(argv[1], ARM_INSTANTIATION_TOKEN);
-    q = load(argv[2], TORQUE_INSTANTIATION_TOKEN);
-    check(a.set_int(a.c, &disturbance2, 1, &example1, 1), "setInt64");
+    a = load(argv[1], TOKEN(ARM));
+    q = load(argv[2], TOKEN(TORQUE));
+    set_choice(&a, ARM_VR_disturbance2, 4);           /* example1 */
     set1(&a, ARM_VR_d_scale2, -2.0);
     set1(&a, ARM_VR_arm_noise_q, 1e-3);
     set1(&a, ARM_VR_arm_noise_qd, 1e-2);
@@ -153,21 +237,21 @@ int main(int argc, char **argv)
     set1(&q, TORQUE_VR_m2_nominal, 2.0);
     check(a.exit_init(a.c), "exitInitializationMode");
     check(q.exit_init(q.c), "exitInitializationMode");
-    check(a.get(a.c, arm_out, 8, arm, 8), "getFloat64");
+    get_reals(&a, arm_out, 8, arm);
     for (k = 0; k < 900; k++) {
         double t = (double)k * h;
         in[0] = 40.0 * sin(3.0 * t);
         in[1] = -30.0 * cos(2.0 * t);
         for (i = 0; i < 4; i++)
             in[2 + i] = arm[i];
-        check(q.set(q.c, torque_in, 6, in, 6), "setFloat64");
+        set_reals(&q, torque_in, 6, in);
         step(&q, t, h);
-        check(q.get(q.c, torque_out, 4, torque, 4), "getFloat64");
-        check(a.set(a.c, arm_in, 2, torque, 2), "setFloat64");
+        get_reals(&q, torque_out, 4, torque);
+        set_reals(&a, arm_in, 2, torque);
         step(&a, t, h);
-        check(a.get(a.c, arm_out, 8, arm, 8), "getFloat64");
-        check(q.set(q.c, torque_applied, 2, arm + 6, 2), "setFloat64");
-        check(q.get(q.c, torque_out, 4, torque, 4), "getFloat64");
+        get_reals(&a, arm_out, 8, arm);
+        set_reals(&q, torque_applied, 2, arm + 6);
+        get_reals(&q, torque_out, 4, torque);
         for (i = 0; i < 8; i++)
             print_bits(arm[i], ',');
         for (i = 0; i < 4; i++)
