@@ -335,9 +335,9 @@ TABLE = (
     _p("v_applied_feedthrough", "torque", True, "true: v1_applied, v2_applied are recomputed "
        "whenever tau1_applied, tau2_applied are set (for masters that read an output again "
        "after setting an input it depends on: fxsmc's fmpy master, OMSimulator); false: for "
-       "Jacobi masters that read outputs only after doStep (libcosim): each doStep outputs "
-       "the v of this block's previous step, the one the arm integrates next in Jacobi "
-       "order, with the actuator-limit correction of the step before"),
+       "Jacobi masters that read outputs only after doStep (libcosim): doStep sets them, "
+       "with tau_applied = this block's previous tau (what a Jacobi arm integrates next) "
+       "plus the actuator-limit difference the arm last reported"),
     # -- reference ------------------------------------------------------------------------
     _p("reference", "reference", "sine", "reference q_r: sine (ref_offset + ref_amplitude"
        "*sin(ref_frequency*t + ref_phase)) or constant (ref_offset)", choices=REFERENCES),
