@@ -27,14 +27,19 @@ int fx_model_initialize(FxModel *m, double t, char *msg, size_t size)
     p->b1 = v[VR_b1_nominal];
     p->b2 = v[VR_b2_nominal];
     p->g = v[VR_g_nominal];
+    m->feedthrough = v[VR_v_applied_feedthrough] != 0.0;
     memset(m->last, 0, sizeof m->last);
+    m->tau_last[0] = m->tau_before[0] = v[VR_tau1];
+    m->tau_last[1] = m->tau_before[1] = v[VR_tau2];
     m->initialized = 1;
     return 0;
 }
 
 /* ComputedTorque.do_step: the inputs must be finite; tau for the v, q, q' at t, held by
-   the arm until t + h; then v_applied of this step and the inputs tau_applied; the outputs
-   must be finite (valid parameters and inputs can still overflow them: m1_nominal =
+   the arm until t + h; then v_applied of this step and the inputs tau_applied (lagged
+   mode, v_applied_feedthrough = false: and the tau_applied a Jacobi arm will have
+   integrated, our last tau plus the limit's last reported difference); the outputs must be
+   finite (valid parameters and inputs can still overflow them: m1_nominal =
    1e308). */
 int fx_model_step(FxModel *m, double t, double h, char *msg, size_t size)
 {
@@ -55,7 +60,22 @@ int fx_model_step(FxModel *m, double t, double h, char *msg, size_t size)
     m->last[2] = v[VR_q2];
     m->last[3] = tau[0];
     m->last[4] = tau[1];
-    fx_torque_publish_applied(m);
+    if (m->feedthrough) {
+        fx_torque_publish_applied(m);
+    } else {
+        /* lagged: applied = our last tau (what a Jacobi arm integrates next) plus the
+           limit's difference the arm reported for the tau before it */
+        double w[2];
+        double a1 = m->tau_last[0] + (v[VR_tau1_applied] - m->tau_before[0]);
+        double a2 = m->tau_last[1] + (v[VR_tau2_applied] - m->tau_before[1]);
+        fx_torque_v_applied(&m->nominal, m->last[0], m->last[1], m->last[2], m->last[3],
+                            m->last[4], a1, a2, w);
+        v[VR_v1_applied] = w[0];
+        v[VR_v2_applied] = w[1];
+        memcpy(m->tau_before, m->tau_last, sizeof m->tau_last);
+        m->tau_last[0] = tau[0];
+        m->tau_last[1] = tau[1];
+    }
     return fx_check_finite(fx_variables, v, outputs, sizeof outputs / sizeof outputs[0], t,
                            "the output overflowed", msg, size);
 }
