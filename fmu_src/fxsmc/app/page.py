@@ -293,11 +293,23 @@ def _callbacks(app, dash, bound_names):
                     status=Output("status", "children"),
                     status_class=Output("status", "className"), run=Output("run", "data")),
         inputs=dict(plain=Input(every[0], "value"), slid=Input(every[1], "value"),
+                    positions=Input({"type": SLIDER, "name": ALL}, "value"),
                     pinned=Input("pinned", "data")),
         state=dict(last=State("run", "data")))
-    def update(plain, slid, pinned, last):
+    def update(plain, slid, positions, pinned, last):
         texts = {o["id"]["name"]: v for o, v in zip(ctx.inputs_list[0], plain)}
         texts.update({o["id"]["name"]: v for o, v in zip(ctx.inputs_list[1], slid)})
+        # A moved slider runs at once, in parallel with sync_row writing its field (one
+        # exchange, not two in a row): a slider whose field does not say where it is wins.
+        for o, position in zip(ctx.inputs_list[2], positions):
+            name = o["id"]["name"]
+            row = row_of(o["id"])
+            try:
+                here = controls.position_of(name, row.parse(texts[name]))
+            except (ParameterError, ValueError, TypeError):
+                continue                    # the field's message says why; it decides
+            if position is not None and here != position:
+                texts[name] = controls.text_of(row, controls.value_of(name, position))
         kept = dict(figure=no_update, metrics=[no_update] * len(metric_keys),
                     pinned=[no_update] * len(metric_keys),
                     bounds=[no_update] * len(bound_names),
