@@ -233,7 +233,7 @@ def test_fmpy_validate_and_every_platform(fmus, name):
 @pytest.mark.parametrize("which, values, text", [
     ("plant", dict(m=0.0), "m = 0: must be finite and > 0"),
     ("plant", dict(max_step=-1e-3), "max_step = -0.001: must be finite and > 0"),
-    ("plant", dict(noise_seed=2.0 ** 31), "noise_seed = 2147483648: must be in [0, 2.14748e+09)"),
+    ("plant", dict(noise_seed=2.0 ** 31), "noise_seed = 2147483648: must be a whole number in [0, 2.14748e+09)"),
     ("plant", dict(disturbance=7), "disturbance = 7: must be one of 1 (none), 2 (constant), "
                                    "3 (sine), 4 (example1)"),
     ("reference", dict(ref_frequency=-1.0), "ref_frequency = -1: must be finite and >= 0"),

@@ -308,7 +308,8 @@ def test_the_cli_runs_a_set_per_joint_and_applies_it_to_the_right_joint(arm_ssp,
     assert li1["e1_1"][0] > 1e-2
     import json
     m = json.loads((out / "metrics.json").read_text())
-    assert set(m) == {"joint1", "joint2"} and m["joint2"]["settling_time"]["0.001"] < 1.0
+    assert set(m) == {"joint1", "joint2", "fmus"}
+    assert m["joint2"]["settling_time"]["0.001"] < 1.0
     assert (out / "plot.png").is_file()
     assert "li-joint2: joint1: IAE" in capsys.readouterr().out
     # a qualified --set reaches its own controller only

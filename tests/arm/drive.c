@@ -54,7 +54,7 @@ typedef struct {
     fmi3EnterInitializationModeTYPE *enter;
     fmi3ExitInitializationModeTYPE *exit_init;
     fmi3SetFloat64TYPE *set;
-    fmi3SetInt64TYPE *set_int;
+    fmi3SetInt32TYPE *set_int;
     fmi3GetFloat64TYPE *get;
     fmi3DoStepTYPE *step;
     fmi3FreeInstanceTYPE *free_instance;
@@ -128,7 +128,7 @@ static Fmu load(const char *path, const char *token)
     u.enter = (fmi3EnterInitializationModeTYPE *)sym(lib, "fmi3EnterInitializationMode");
     u.exit_init = (fmi3ExitInitializationModeTYPE *)sym(lib, "fmi3ExitInitializationMode");
     u.set = (fmi3SetFloat64TYPE *)sym(lib, "fmi3SetFloat64");
-    u.set_int = (fmi3SetInt64TYPE *)sym(lib, "fmi3SetInt64");
+    u.set_int = (fmi3SetInt32TYPE *)sym(lib, "fmi3SetInt32");
     u.get = (fmi3GetFloat64TYPE *)sym(lib, "fmi3GetFloat64");
     u.step = (fmi3DoStepTYPE *)sym(lib, "fmi3DoStep");
     u.free_instance = (fmi3FreeInstanceTYPE *)sym(lib, "fmi3FreeInstance");
@@ -172,8 +172,8 @@ static void set_choice(Fmu *u, Vr vr, int value)
     fmi2Integer x = value;
     check(u->set_int(u->c, &vr, 1, &x), "setInteger");
 #else
-    fmi3Int64 x = value;
-    check(u->set_int(u->c, &vr, 1, &x, 1), "setInt64");
+    fmi3Int32 x = value;
+    check(u->set_int(u->c, &vr, 1, &x, 1), "setInt32");
 #endif
 }
 
