@@ -61,7 +61,7 @@ def source_values(key):
     system = packaged_system()
     base = ssp.read_set(system, name)
     base.update(step=system.step, stop=system.stop)
-    return parameters.resolve(base)
+    return parameters.resolve_single_link(base)
 
 
 def parse(texts):
@@ -73,7 +73,7 @@ def parse(texts):
             given[name] = parameters.lookup(name).parse("" if text is None else str(text))
         except parameters.ParameterError as exc:
             errors[name] = str(exc)
-    return (parameters.resolve(given) if not errors else given), errors
+    return (parameters.resolve_single_link(given) if not errors else given), errors
 
 
 # -- one run ---------------------------------------------------------------------------------

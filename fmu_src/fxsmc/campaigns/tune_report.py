@@ -35,7 +35,7 @@ def fmu_check(values, ssp_path):
     system = ssp.load(ssp_path)
     base = ssp.read_set(system, SET_NAME)
     base.update(step=values["step"], stop=values["stop"])
-    run_values = parameters.resolve(base)
+    run_values = parameters.resolve_single_link(base)
     trace = engines.run(run_values, "fmpy", ssp=str(ssp_path))
     return tune.metrics_of(trace, run_values)
 
