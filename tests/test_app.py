@@ -57,6 +57,18 @@ def simulate(tmp_path, *args):
     return (out / "metrics.json").read_text(), out
 
 
+def text_becomes(page, selector, text, timeout=10_000):
+    """Whether the element's text becomes `text` (the bounds follow a run in a callback of
+    their own, a moment after the plots and the metrics)."""
+    try:
+        page.wait_for_function(
+            f"document.querySelector({json.dumps(selector)}).innerText == {json.dumps(text)}",
+            timeout=timeout)
+    except Exception:
+        pass
+    return page.inner_text(selector) == text
+
+
 def metric_cells(page, table="metric"):
     return {k: page.inner_text(f"#{table}-{k.replace('.', 'p')}") for k, _ in
             loop.metric_labels()}
@@ -88,13 +100,14 @@ def test_the_page_shows_every_row_of_the_table_and_the_library_run(page):
     with redirect_stdout(io.StringIO()) as text:
         assert cli.main(["bounds", "--scenario", "example1-case1", "--json"]) == 0
     for b in json.loads(text.getvalue()):
-        shown = page.inner_text(f"#bound-{b['name']}")
         if b["guaranteed"]:
-            assert shown == f"{b['value']:.4f} s"
+            want = f"{b['value']:.4f} s"
         else:
-            assert shown == "not guaranteed: needs " + "; ".join(
+            want = "not guaranteed: needs " + "; ".join(
                 c["condition"] for c in b["conditions"] if not c["holds"])
-        assert page.inner_text(f"#meaning-{b['name']}") == b["meaning"]
+        assert text_becomes(page, f"#bound-{b['name']}", want), page.inner_text(
+            f"#bound-{b['name']}")
+        assert text_becomes(page, f"#meaning-{b['name']}", b["meaning"])
     # a log slider for a gain whose span is decades, a linear one for the initial state
     assert controls.log_scale("lambda1") and not controls.log_scale("q0")
 
@@ -122,7 +135,7 @@ def test_a_slider_reruns_the_loop_to_the_numbers_of_fxsmc_simulate(page, tmp_pat
     from fxsmc.paper import bounds
     moved = scenarios.values("example1-case1", lambda1=lam)
     for b in bounds.compute(moved, bounds.disturbance_bound(moved)):
-        assert page.inner_text(f"#meaning-{b.name}") == b.meaning
+        assert text_becomes(page, f"#meaning-{b.name}", b.meaning)
     # the plotted e1 is the library trace's, decimated (float32 for display)
     values = scenarios.values("example1-case1", lambda1=lam)
     trace = engines.run(values, "inprocess")
@@ -182,7 +195,9 @@ def test_pin_overlays_the_pinned_run_on_the_next(page):
     browser.wait_redrawn(page, drawn)
     page.wait_for_function("document.querySelector('#status').innerText.includes('law li')")
     assert metric_cells(page) == expected_cells(library_metrics(controller="li"))
-    assert metric_cells(page, "pinned") == expected_cells(library_metrics())
+    pinned_cells = expected_cells(library_metrics())
+    assert text_becomes(page, "#pinned-IAE", pinned_cells["IAE"])
+    assert metric_cells(page, "pinned") == pinned_cells
     names = list(browser.curves(page))
     assert len(names) == 12 and sum(n.startswith("pinned: ") for n in names) == 6
     pinned = browser.curves(page)["pinned: u [N m]"][1]
@@ -192,6 +207,7 @@ def test_pin_overlays_the_pinned_run_on_the_next(page):
     page.click("#unpin")
     browser.wait_redrawn(page, drawn)
     assert len(browser.curves(page)) == 6
+    assert text_becomes(page, "#pinned-IAE", "")
     assert set(metric_cells(page, "pinned").values()) == {""}
 
 

@@ -287,9 +287,6 @@ def _callbacks(app, dash, bound_names):
     @app.callback(
         output=dict(figure=Output("graph", "figure"),
                     metrics=[Output(cell("metric", k), "children") for k in metric_keys],
-                    pinned=[Output(cell("pinned", k), "children") for k in metric_keys],
-                    bounds=[Output(f"bound-{n}", "children") for n in bound_names],
-                    meanings=[Output(f"meaning-{n}", "children") for n in bound_names],
                     status=Output("status", "children"),
                     status_class=Output("status", "className"), run=Output("run", "data")),
         inputs=dict(plain=Input(every[0], "value"), slid=Input(every[1], "value"),
@@ -311,9 +308,7 @@ def _callbacks(app, dash, bound_names):
             if position is not None and here != position:
                 texts[name] = controls.text_of(row, controls.value_of(name, position))
         kept = dict(figure=no_update, metrics=[no_update] * len(metric_keys),
-                    pinned=[no_update] * len(metric_keys),
-                    bounds=[no_update] * len(bound_names),
-                    meanings=[no_update] * len(bound_names), status_class="status error",
+                    status_class="status error",
                     run=no_update)
         try:
             values, errors = loop.parse(texts)
@@ -334,15 +329,29 @@ def _callbacks(app, dash, bound_names):
         except Exception as exc:
             LOG.exception("the run failed")
             return dict(kept, status=f"the run failed: {_line(exc)}")
-        mine, rows = loop.metric_texts(current.metrics), loop.bound_rows(current.bounds)
-        theirs = loop.metric_texts(shown.metrics) if shown else {}
+        mine = loop.metric_texts(current.metrics)
         return dict(figure=loop.figure(current, shown),
                     metrics=[mine[k] for k in metric_keys],
-                    pinned=[theirs.get(k, "") for k in metric_keys],
-                    bounds=[text for _, _, text, _ in rows],
-                    meanings=[meaning for _, _, _, meaning in rows],
                     status=_run_status(current), status_class="status ok",
                     run={"values": values})
+
+    # The pinned run's metrics and the theorems' bounds follow in callbacks of their own:
+    # the plots and this run's metrics come back first, and the run's exchange carries 25
+    # outputs fewer (Dash's cost per exchange grows with its outputs).
+    @app.callback([Output(cell("pinned", k), "children") for k in metric_keys],
+                  Input("pinned", "data"))
+    def show_pinned(pinned):
+        theirs = loop.metric_texts(loop.run(pinned["values"]).metrics) if pinned else {}
+        return [theirs.get(k, "") for k in metric_keys]
+
+    @app.callback([Output(f"bound-{n}", "children") for n in bound_names]
+                  + [Output(f"meaning-{n}", "children") for n in bound_names],
+                  Input("run", "data"))
+    def show_bounds(run):
+        if not run:
+            raise PreventUpdate
+        rows = loop.bound_rows(loop.run_bounds(run["values"]))
+        return [text for _, _, text, _ in rows] + [meaning for _, _, _, meaning in rows]
 
     @app.callback(Output("pinned", "data"), Output("pinned-label", "children"),
                   Input("pin", "n_clicks"), Input("unpin", "n_clicks"), State("run", "data"),
