@@ -323,6 +323,10 @@ def test_the_cli_runs_a_set_per_joint_and_applies_it_to_the_right_joint(arm_ssp,
 
 @pytest.mark.parametrize("argv, message", [
     (["--engine", "native"], "--engine native runs the single-link loop only"),
+    # the engines that read the single-link loop's trace only: one line, not a traceback
+    (["--engine", "ecos"], "--engine ecos runs the single-link loop only; TwoLinkArm: "
+                           "--engine inprocess, fmpy, libcosim or omsimulator"),
+    (["--engine", "fmpy-ssp"], "--engine fmpy-ssp runs the single-link loop only"),
     (["--set", "controller3.lambda1=2"], "no component 'controller3'"),
     (["--set", "controller1.sigma=2"], "sigma = 2.0: must be in (0, 1)"),
     # a name no component of the arm has, or a qualified one its component lacks

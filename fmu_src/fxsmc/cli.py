@@ -115,9 +115,10 @@ def cmd_simulate(args):
     if args.ssp and not os.path.exists(args.ssp):
         raise UsageError(f"--ssp {args.ssp}: no such file")
     values = _values(args)
-    if values.get("system") and not engine.runs_fmus and engine.name != "inprocess":
-        raise UsageError(f"--engine {engine.name} runs the single-link loop only; "
-                         f"{values['system']}: --engine inprocess or an FMU engine")
+    try:
+        engine.check_system(values)
+    except EngineError as exc:
+        raise UsageError(str(exc)) from None
     label = args.scenario or args.parameter_set or os.path.basename(args.ssp)
     trace = engine.run(values, progress=_progress(label), order=order,
                        wire_u_applied=not args.no_u_applied, ssp=args.ssp,

@@ -86,7 +86,7 @@ ENGINES = {e.name: e for e in (
     # A run costs ~2 ms, less than a Dask task: many per task.
     Engine("native", "the same loop in C, built if needed; the same trace bit for bit",
            _native, batch=50, bench_runs=50, same_trace_as="inprocess",
-           prepare=_built_library),
+           every_system=False, prepare=_built_library),
     Engine("fmpy", "our fmpy master over the SSP's FMUs", _fmpy,
            orders=("gauss-seidel", "jacobi"), fmi_versions=(2, 3), prepare=_built_ssp),
     # libcosim 0.10 runs FMI 2.0 only, and exchanges values after every FMU stepped.
@@ -105,12 +105,13 @@ ENGINES = {e.name: e for e in (
     # campaigns.
     Engine("fmpy-ssp", "fmpy's own SSP runner, fmpy.ssp.simulate_ssp, over the SSP",
            _fmpy_ssp, orders=("jacobi",), fmi_versions=(2,), campaigns=False,
-           initial_exchange=False),
+           initial_exchange=False, every_system=False),
     # Ecos 0.7.2's fixed-step algorithm steps every FMU, then exchanges (Jacobi); it reads
     # FMI 2.0 and 3.0 FMUs (not FMI 3.0 Enumerations: the choices are Int32). A run takes
     # over the process's stdout for Ecos's log: one at a time, not in campaigns' threads.
     Engine("ecos", "NTNU's Ecos (ecospy) over the SSP's FMUs, FMI 2.0 or 3.0", _ecos,
-           orders=("jacobi",), fmi_versions=(2, 3), campaigns=False, module="ecospy"),
+           orders=("jacobi",), fmi_versions=(2, 3), campaigns=False, module="ecospy",
+           every_system=False),
 )}
 
 

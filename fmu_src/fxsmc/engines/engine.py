@@ -39,6 +39,7 @@ class Engine:
     same_trace_as: str = ""     # an engine whose trace this one's equals bit for bit
     initial_exchange: bool = True   # False: every input is 0 at its first step, and its
                                 # trace starts at t = h (fmpy's simulate_ssp)
+    every_system: bool = True   # False: the single-link loop only (not the two-link arm)
     prepare: Callable = None    # (log) -> run's keywords a campaign builds once for its runs
 
     @property
@@ -94,6 +95,14 @@ class Engine:
                               f"{option} {kind} needs an engine that runs FMI {version}.0 "
                               f"FMUs (--engine {others})")
 
+    def check_system(self, values):
+        """EngineError unless this engine runs the system of `values` (fxsmc.fmi.systems)."""
+        system = values.get("system")
+        if system and not self.every_system:
+            raise EngineError(f"--engine {self.name} runs the single-link loop only; "
+                              f"{system}: --engine "
+                              f"{_either(_names(lambda e: e.every_system))}")
+
     def check_campaign(self):
         if not self.campaigns:
             raise EngineError(f"campaigns and tunes run on --engine "
@@ -111,6 +120,7 @@ class Engine:
         FMUs), wire_u_applied, `log` (a list for the engine's warnings). The native engine:
         `library`, its built library (None: build/out's, built if needed)."""
         order = self.check(order, controller_fmu, plant_fmu)
+        self.check_system(values)
         self.require()
         return self.runner(values, order=order, ssp=ssp, controller_fmu=controller_fmu,
                            plant_fmu=plant_fmu, progress=progress,
