@@ -89,7 +89,7 @@ def library_metrics(**changes):
     return metrics_module.compute(engines.run(values, "inprocess"), values["sigma"])
 
 
-def test_the_page_shows_every_row_of_the_table_and_the_library_run(page):
+def test_the_page_shows_every_row_of_the_table_and_the_library_run(page, tmp_path):
     for p in loop.rows():
         assert field(page, p.name).count() == 1, p.name
     assert page.locator(".row").count() == len(loop.rows()) == 57
@@ -110,6 +110,15 @@ def test_the_page_shows_every_row_of_the_table_and_the_library_run(page):
         assert text_becomes(page, f"#meaning-{b['name']}", b["meaning"])
     # a log slider for a gain whose span is decades, a linear one for the initial state
     assert controls.log_scale("lambda1") and not controls.log_scale("q0")
+    # the README's picture (docs/app.png is a copy): the page as it loads, 1500 x 1000
+    from fxsmc import resources
+    shot = resources.CHECKOUT_OUT / "app.png" if resources.CHECKOUT_OUT else \
+        tmp_path / "app.png"
+    shot.parent.mkdir(parents=True, exist_ok=True)
+    png = page.screenshot(path=str(shot), type="png")
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    assert (int.from_bytes(png[16:20], "big"), int.from_bytes(png[20:24], "big")) == (1500,
+                                                                                     1000)
 
 
 def field(page, name):

@@ -1,11 +1,12 @@
 """`python -m fxsmc.app.bench`: how long the page takes, in the browser, from a slider's move
-to the redrawn plots, over N moves (median and p95), and with --screenshot FILE the page's
-picture for the README. A measurement, not a test: it needs the 'app' and 'test' extras and
-a chromium (fxsmc.app.browser).
+to the redrawn plots, over N moves (median and p95). A measurement, not a test: it needs
+the 'app' and 'test' extras and a chromium (fxsmc.app.browser).
 
 Each move is one arrow key on the λ1 slider (one step of its log scale), alternately up and
-down; the time runs from just before the key is sent to plotly's `plotly_afterplot` of the
-redraw that follows (the page's own clock, performance.now()), with the metrics updated."""
+down; the time runs from the key's arrival in the page (its keydown event) to plotly's
+`plotly_afterplot` of the redraw that follows, on the page's own clock (performance.now()),
+with the metrics updated. Playwright's few milliseconds of sending the key are not the
+page's and are left out."""
 import argparse
 import json
 import statistics
@@ -18,16 +19,17 @@ def measure(page, name="lambda1", changes=50):
     """Milliseconds from each of `changes` slider moves to its redrawn plot."""
     handle = browser.slider(page, name)
     handle.focus()
+    page.evaluate("document.addEventListener('keydown', "
+                  "() => { window.fxsmcKey = performance.now(); }, true)")
     times = []
     for i in range(changes):
         before = browser.plots_drawn(page)
         iae = page.inner_text("#metric-IAE")
-        t0 = page.evaluate("performance.now()")
         handle.press("ArrowRight" if i % 2 == 0 else "ArrowLeft")
         drawn = browser.wait_redrawn(page, before)
         page.wait_for_function(
             f"document.querySelector('#metric-IAE').innerText != '{iae}'")
-        times.append(drawn - t0)
+        times.append(drawn - page.evaluate("window.fxsmcKey"))
     return times
 
 
@@ -43,7 +45,6 @@ def main(argv=None):
     p = argparse.ArgumentParser(prog="python -m fxsmc.app.bench", description=__doc__.split(
         "\n\n")[0])
     p.add_argument("--changes", type=int, default=50, help="slider moves (default 50)")
-    p.add_argument("--screenshot", metavar="PNG", help="also save the page's picture here")
     p.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
     args = p.parse_args(argv)
     if args.changes < 1:
@@ -58,8 +59,6 @@ def main(argv=None):
         browser.open_page(page, server.url)
         page.wait_for_timeout(1000)                       # the page's first draws settle
         times = measure(page, changes=args.changes)
-        if args.screenshot:
-            page.screenshot(path=args.screenshot, type="png")
         chrome.close()
     result = {"changes": len(times), "median_ms": statistics.median(times),
               "p95_ms": percentile(times, 0.95), "max_ms": max(times),

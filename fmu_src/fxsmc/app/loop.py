@@ -193,11 +193,13 @@ def figure(current, pinned=None):
     for i, title in enumerate(PANELS, start=1):
         top = 1 - (i - 1) * height
         suffix = "" if i == 1 else str(i)
-        layout["xaxis" + suffix] = {"anchor": "y" + suffix, "domain": [0, 1],
+        # axis types given: plotly would otherwise test every sample for a date
+        layout["xaxis" + suffix] = {"anchor": "y" + suffix, "domain": [0, 1], "type": "linear",
                                     "matches": None if i == 1 else "x",
                                     "showticklabels": i == len(PANELS),
                                     "title": {"text": "time [s]"} if i == len(PANELS) else {}}
         layout["yaxis" + suffix] = {"anchor": "x" + suffix, "title": {"text": title},
+                                    "type": "linear",
                                     "domain": [top - height + gap, top]}
     layout["xaxis"].pop("matches")
     return {"data": data, "layout": layout}

@@ -12,6 +12,7 @@ the last good run) and `pinned` (the settings of the pinned run, re-run to draw 
 """
 import logging
 import math
+from html import escape
 
 from fxsmc import extras, parameters
 from fxsmc.app import controls, loop, tune_job
@@ -59,17 +60,18 @@ def _field(row, value):
     cells = [box]
     if slid:
         low, high, step = controls.slider_range(row.name)
-        cells.append(html.Div(dcc.Slider(
+        cells.append(dcc.Slider(
             id={"type": SLIDER, "name": row.name}, min=low, max=high, step=step,
             value=controls.position_of(row.name, value), marks=controls.marks(row.name),
-            allow_direct_input=False, updatemode="mouseup"), className="slider"))
-    symbol = f"{row.symbol} " if row.symbol else ""
+            allow_direct_input=False, updatemode="mouseup", className="slider"))
+    # Few components per row, its texts plain strings: the page's every exchange costs
+    # each component a check (Dash's renderer), so a row is five of them, not eleven.
+    symbol = f"{row.symbol}  " if row.symbol else ""
     unit = f" [{row.unit}]" if row.unit else ""
     return html.Div([
-        html.Div([html.B(f"{symbol}"), html.Code(row.name), unit,
-                  html.Span(f"  {row.valid}", className="valid")], className="label",
+        html.Div(f"{symbol}{row.name}{unit}    {row.valid}", className="label",
                  title=row.description),
-        html.Div(cells, className="control"),
+        *cells,
         html.Div(row.description, className="description"),
         html.Div("", id={"type": SLIDER_MESSAGE if slid else MESSAGE, "name": row.name},
                  className="message")],
@@ -122,7 +124,6 @@ def layout():
     dcc, html = dash.dcc, dash.html
     values = loop.source_values(DEFAULT_SOURCE)
     law = parameters.lookup("controller")
-    tables = _tables(html)
     return html.Div([
         html.H2("fxsmc: fixed-time sliding-mode control, live"),
         html.Div([
@@ -142,7 +143,10 @@ def layout():
                 dcc.Graph(id="graph", config={"displaylogo": False},
                           figure={"data": [], "layout": {"height": 760}}),
                 html.P(loop.DISPLAY_NOTE, className="note"),
-                html.Div(tables[:2], className="tables"),
+                html.Div([dcc.Markdown(metrics_table(), id="metrics",
+                                       dangerously_allow_html=True),
+                          dcc.Markdown("", id="bounds", dangerously_allow_html=True)],
+                         className="tables"),
                 html.Div(["download: "] + [html.Button(name, id=key) for key, name in
                                            DOWNLOADS.items()], className="downloads"),
                 dcc.Download(id="download"),
@@ -161,10 +165,10 @@ body { font-family: sans-serif; font-size: 13px; margin: 8px 16px; }
 .main { display: flex; gap: 1em; }
 .settings { width: 40%; max-height: 92vh; overflow-y: auto; }
 .results { width: 60%; }
-.row { border-bottom: 1px solid #eee; padding: 3px 0; }
-.label .valid { color: #666; }
-.control { display: flex; gap: 8px; align-items: center; }
-.slider { flex: 1; }
+.row { border-bottom: 1px solid #eee; padding: 3px 0; display: grid;
+       grid-template-columns: auto 1fr; column-gap: 8px; align-items: center; }
+.label { white-space: pre; font-weight: bold; }
+.label, .description, .message { grid-column: 1 / -1; }
 .description { color: #666; font-size: 11px; }
 .message { color: #c00; font-weight: bold; }
 .status { min-height: 2.5em; }
@@ -182,7 +186,7 @@ def make_app():
                     serve_locally=True, compress=False)
     app.index_string = app.index_string.replace("{%css%}", "{%css%}<style>" + CSS + "</style>")
     app.layout = layout()
-    _callbacks(app, dash, _tables(dash.html)[2])
+    _callbacks(app, dash)
     return app
 
 
@@ -196,22 +200,31 @@ def cell(table, key):
     return f"{table}-{key.replace('.', 'p')}"
 
 
-def _tables(html):
-    """The metrics and bounds tables, their cells empty: the callbacks fill in text only,
-    so that no run adds components to the page (Dash walks the whole page for each new
-    component)."""
-    metrics = html.Table([html.Thead(html.Tr([html.Th(c) for c in (
-        "metric", "this run", "pinned run")])), html.Tbody([
-            html.Tr([html.Td(label), html.Td(id=cell("metric", k)),
-                     html.Td(id=cell("pinned", k))])
-            for k, label in loop.metric_labels()])])
-    rows = [(b.name, b.theorem, b.meaning) for b in loop.run_bounds(
-        loop.source_values(DEFAULT_SOURCE))]
-    bounds = html.Table([html.Thead(html.Tr([html.Th(c) for c in (
-        "bound", "theorem", "value (fxsmc bounds)", "meaning")])), html.Tbody([
-            html.Tr([html.Td(n), html.Td(th), html.Td(id=f"bound-{n}"),
-                     html.Td(m, id=f"meaning-{n}")]) for n, th, m in rows])])
-    return metrics, bounds, [n for n, _, _ in rows]
+def _table(head, rows):
+    """An HTML table of `rows` [[(text, cell id or None)]] under the header `head`, for a
+    dcc.Markdown: a whole table is one component and one output, so that a run's exchange
+    costs the page a few updates, not one per cell (Dash's renderer checks every component
+    on the page for each updated output)."""
+    def td(text, key):
+        return f'<td id="{key}">{escape(text)}</td>' if key else f"<td>{escape(text)}</td>"
+    return ("<table><thead><tr>" + "".join(f"<th>{escape(h)}</th>" for h in head)
+            + "</tr></thead><tbody>" + "".join(
+                "<tr>" + "".join(td(*c) for c in r) + "</tr>" for r in rows)
+            + "</tbody></table>")
+
+
+def metrics_table(mine=None, theirs=None):
+    """The metrics table: this run's and the pinned run's {key: text} (None: empty)."""
+    return _table(("metric", "this run", "pinned run"), [
+        [(label, None), ((mine or {}).get(k, ""), cell("metric", k)),
+         ((theirs or {}).get(k, ""), cell("pinned", k))] for k, label in loop.metric_labels()])
+
+
+def bounds_table(values):
+    """The theorems' bounds for `values`, as `fxsmc bounds` prints them."""
+    return _table(("bound", "theorem", "value (fxsmc bounds)", "meaning"), [
+        [(n, None), (th, None), (text, f"bound-{n}"), (meaning, f"meaning-{n}")]
+        for n, th, text, meaning in loop.bound_rows(loop.run_bounds(values))])
 
 
 def _run_status(r):
@@ -219,15 +232,15 @@ def _run_status(r):
             f"{r.engine} engine in {1000 * r.seconds:.1f} ms (law {r.values['controller']})")
 
 
-def _callbacks(app, dash, bound_names):
+def _callbacks(app, dash):
     """Three kinds of callback, so that a slider's move costs one small exchange and one
     run: each row keeps its own slider, field and message in step (MATCH: it touches that
-    row only), the run reads every field (ALL) and writes only the plots, the tables and the
-    status, and a new source (or the tune's best) rewrites every row. Dash's cost per
-    exchange grows with the number of outputs a callback has, not the inputs."""
+    row only), the run reads every field (ALL) and writes only the plots, the metrics table,
+    the status and the store `run`, and a new source (or the tune's best) rewrites every
+    row. Each output a response sets costs the page one pass over all its components
+    (Dash's renderer), hence the few outputs and components."""
     from dash import ALL, MATCH, Input, Output, State, ctx, no_update
     from dash.exceptions import PreventUpdate
-    metric_keys = [k for k, _ in loop.metric_labels()]
 
     def row_of(item):
         return parameters.lookup(item["name"])
@@ -286,29 +299,18 @@ def _callbacks(app, dash, bound_names):
 
     @app.callback(
         output=dict(figure=Output("graph", "figure"),
-                    metrics=[Output(cell("metric", k), "children") for k in metric_keys],
+                    metrics=Output("metrics", "children"),
                     status=Output("status", "children"),
                     status_class=Output("status", "className"), run=Output("run", "data")),
         inputs=dict(plain=Input(every[0], "value"), slid=Input(every[1], "value"),
-                    positions=Input({"type": SLIDER, "name": ALL}, "value"),
                     pinned=Input("pinned", "data")),
         state=dict(last=State("run", "data")))
-    def update(plain, slid, positions, pinned, last):
+    def update(plain, slid, pinned, last):
+        # A moved slider reaches the run through its field (sync_row writes it): Dash
+        # holds a callback back while another one that writes its inputs is under way.
         texts = {o["id"]["name"]: v for o, v in zip(ctx.inputs_list[0], plain)}
         texts.update({o["id"]["name"]: v for o, v in zip(ctx.inputs_list[1], slid)})
-        # A moved slider runs at once, in parallel with sync_row writing its field (one
-        # exchange, not two in a row): a slider whose field does not say where it is wins.
-        for o, position in zip(ctx.inputs_list[2], positions):
-            name = o["id"]["name"]
-            row = row_of(o["id"])
-            try:
-                here = controls.position_of(name, row.parse(texts[name]))
-            except (ParameterError, ValueError, TypeError):
-                continue                    # the field's message says why; it decides
-            if position is not None and here != position:
-                texts[name] = controls.text_of(row, controls.value_of(name, position))
-        kept = dict(figure=no_update, metrics=[no_update] * len(metric_keys),
-                    status_class="status error",
+        kept = dict(figure=no_update, metrics=no_update, status_class="status error",
                     run=no_update)
         try:
             values, errors = loop.parse(texts)
@@ -329,29 +331,19 @@ def _callbacks(app, dash, bound_names):
         except Exception as exc:
             LOG.exception("the run failed")
             return dict(kept, status=f"the run failed: {_line(exc)}")
-        mine = loop.metric_texts(current.metrics)
         return dict(figure=loop.figure(current, shown),
-                    metrics=[mine[k] for k in metric_keys],
+                    metrics=metrics_table(loop.metric_texts(current.metrics),
+                                          shown and loop.metric_texts(shown.metrics)),
                     status=_run_status(current), status_class="status ok",
                     run={"values": values})
 
-    # The pinned run's metrics and the theorems' bounds follow in callbacks of their own:
-    # the plots and this run's metrics come back first, and the run's exchange carries 25
-    # outputs fewer (Dash's cost per exchange grows with its outputs).
-    @app.callback([Output(cell("pinned", k), "children") for k in metric_keys],
-                  Input("pinned", "data"))
-    def show_pinned(pinned):
-        theirs = loop.metric_texts(loop.run(pinned["values"]).metrics) if pinned else {}
-        return [theirs.get(k, "") for k in metric_keys]
-
-    @app.callback([Output(f"bound-{n}", "children") for n in bound_names]
-                  + [Output(f"meaning-{n}", "children") for n in bound_names],
-                  Input("run", "data"))
+    # The theorems' bounds follow in a callback of their own: the plots and the metrics
+    # come back first.
+    @app.callback(Output("bounds", "children"), Input("run", "data"))
     def show_bounds(run):
         if not run:
             raise PreventUpdate
-        rows = loop.bound_rows(loop.run_bounds(run["values"]))
-        return [text for _, _, text, _ in rows] + [meaning for _, _, _, meaning in rows]
+        return bounds_table(run["values"])
 
     @app.callback(Output("pinned", "data"), Output("pinned-label", "children"),
                   Input("pin", "n_clicks"), Input("unpin", "n_clicks"), State("run", "data"),
