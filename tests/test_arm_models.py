@@ -8,6 +8,7 @@ validate on all of them, the declared direct feedthrough, and bad parameters and
 refused with the row's range."""
 import math
 import random
+import re
 
 import numpy as np
 import pytest
@@ -258,7 +259,7 @@ def test_the_torque_fmu_equals_the_library_bit_for_bit(fmus, kind):
         tau = outputs[:2]
         return tau if k % 3 else (max(-20.0, min(20.0, tau[0])), 0.5 * tau[1])
     got = fmu_run(fmus[fmu_key(TORQUE, kind)], TORQUE, sets, lambda k: ins[k], applied)
-    expect, last = [(0.0, 0.0, 0.0, 0.0)], (0.0, 0.0, 0.0, 0.0, 0.0)
+    expect = [(0.0, 0.0, 0.0, 0.0)]
     for k, (v1, v2, q1, q2, qd1, qd2) in enumerate(ins):
         tau = law.tau(v1, v2, q1, q2, qd1, qd2)
         expect.append(tau + law.v_applied(v1, v2, q2, *tau, *((0.0, 0.0) if k == 0 else
@@ -343,6 +344,29 @@ def test_a_non_finite_input_fails_the_step_naming_it(fmus, kind):
             unit.set_values({name: math.nan})
             with pytest.raises(FmuError, match=f"input {name} = nan"):
                 unit.step(H, H)
+        finally:
+            unit.free()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("kind", models.KINDS)
+def test_a_step_of_over_1e7_internal_steps_fails_naming_arm_max_step(fmus, kind):
+    """A host's step of 1e300 s fails at once where it would not return; ComputedTorque
+    (no internal steps) takes it; the step before runs (control)."""
+    for model in (ARM, TORQUE):
+        unit = Unit(fmus[fmu_key(model, kind)], "huge")
+        try:
+            unit.call("setupExperiment", None, 0.0)
+            unit.call("enterInitializationMode")
+            unit.call("exitInitializationMode")
+            unit.step(0.0, H)
+            if model is TORQUE:
+                unit.step(H, 1e300)
+                continue
+            with pytest.raises(FmuError) as err:
+                unit.step(H, 1e300)
+            assert re.search(r"1e\+300: more than (1e7|10,000,000) internal steps of "
+                             r"arm_max_step = 0\.001", str(err.value)), str(err.value)
         finally:
             unit.free()
 

@@ -6,6 +6,7 @@ every scenario, noise, mismatch, actuator limit, every disturbance kind, max_ste
 variable steps, d_ext. Errors name the parameter, the input or the diverged quantity, with
 FMI's error status."""
 import math
+import re
 import zipfile
 from xml.etree import ElementTree
 
@@ -274,5 +275,24 @@ def test_bad_input_or_divergence_is_an_error_naming_it(fmus, kind, inputs, text)
         assert text in str(exc.value)
         if "diverged" in text:
             assert "at t = 0.003" in str(exc.value) and ("q = " in str(exc.value))
+    finally:
+        unit.free()
+
+
+@pytest.mark.parametrize("kind", models.KINDS)
+@pytest.mark.parametrize("h", [1e300, 2e4])
+def test_a_step_of_over_1e7_internal_steps_is_an_error(fmus, kind, h):
+    """A host's step of 1e300 s (or 2e4 s at max_step = 1 ms: 2e7 RK4 steps) fails at once,
+    naming max_step, where it would not return; the step before it runs (control)."""
+    unit = Unit(fmus[PLANT_FMUS[kind]], "unit")
+    try:
+        unit.call("setupExperiment", None, 0.0)
+        unit.call("enterInitializationMode")
+        unit.call("exitInitializationMode")
+        unit.step(0.0, 1e-3)
+        with pytest.raises(FmuError, match="doStep returned (error|fatal)") as exc:
+            unit.step(1e-3, h)                  # (pythonfmu: fatal, see Face.fail)
+        assert re.search(rf"{re.escape(f'{h:g}')}(\.0)?: more than (1e7|10,000,000) internal "
+                         r"steps of max_step = 0\.001", str(exc.value)), str(exc.value)
     finally:
         unit.free()

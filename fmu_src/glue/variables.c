@@ -85,3 +85,15 @@ int fx_check_finite(const FxVariable *table, const double *v, const unsigned *vr
     }
     return 0;
 }
+
+int fx_check_substeps(double h, double max_step, const char *name, char *msg, size_t size)
+{
+    char a[32], b[32];
+    if (h / max_step <= FX_MAX_SUBSTEPS)        /* false for a NaN too */
+        return 0;
+    fx_format_number(a, sizeof a, h);
+    fx_format_number(b, sizeof b, max_step);
+    fx_append(msg, size, "communicationStepSize = %s: more than 1e7 internal steps of %s = %s",
+              a, name, b);
+    return -1;
+}

@@ -58,6 +58,15 @@ int fx_check_parameters(const FxVariable *table, unsigned n, const double *v, ch
 int fx_check_finite(const FxVariable *table, const double *v, const unsigned *vrs,
                     size_t n, double t, const char *why, char *msg, size_t size);
 
+/* At most this many internal steps (a plant's RK4) per communication step: a host's step
+   of 1e300 s would otherwise never return. */
+#define FX_MAX_SUBSTEPS 1e7
+
+/* A communication step h that a model integrates in steps of at most max_step (its
+   parameter `name`) needs no more than FX_MAX_SUBSTEPS of them: 0, or -1 with
+   "communicationStepSize = H: more than 1e7 internal steps of NAME = S". */
+int fx_check_substeps(double h, double max_step, const char *name, char *msg, size_t size);
+
 /* Append a formatted text to the message msg (of size bytes). */
 void fx_append(char *msg, size_t size, const char *fmt, ...);
 

@@ -40,8 +40,7 @@ class ComputedTorque(Fmi2Slave):
 
     def do_step(self, current_time, step_size):
         self.check_inputs(INPUTS, current_time)
-        if not step_size > 0.0:
-            self.fail(f"communication step size {step_size!r}: must be > 0")
+        self.check_step(step_size)
         self.tau1, self.tau2 = self.law.tau(self.v1, self.v2, self.q1, self.q2, self.qd1,
                                             self.qd2)
         self.last = (self.v1, self.v2, self.q2, self.tau1, self.tau2)

@@ -23,8 +23,7 @@ class Manipulator(Fmi2Slave):
 
     def do_step(self, current_time, step_size):
         self.check_inputs(["u", "d_ext"], current_time)
-        if not step_size > 0.0:
-            self.fail(f"communication step size {step_size!r}: must be > 0")
+        self.check_step(step_size, self.model.max_step, "max_step")
         u = self.model.applied(self.u)
         self.x, self.xd = self.model.advance(self.x, self.xd, current_time, step_size,
                                              u + self.d_ext)

@@ -9,10 +9,6 @@ const FxVariable fx_variables[FX_N_VARIABLES] = FX_VARIABLE_TABLE;
 
 /* |q| or |q'| from here on is a diverged plant (as the Python face). */
 #define DIVERGED 1e12
-/* At most this many RK4 steps per communication step (h / max_step): a host's step of
-   1e300 s would otherwise never return. */
-#define MAX_SUBSTEPS 1e7
-
 
 /* Manipulator.publish: the outputs at time t (the sensor draws its noise here). Valid
    parameters can still overflow them (noise_q = 1e308, n_nominal = 1e308 with q = 1): a
@@ -79,13 +75,8 @@ int fx_model_step(FxModel *m, double t, double h, char *msg, size_t size)
     if (fx_check_finite(fx_variables, v, inputs, sizeof inputs / sizeof inputs[0], t, NULL,
                         msg, size))
         return -1;
-    if (!(h / m->plant.max_step <= MAX_SUBSTEPS)) {
-        fx_format_number(a, sizeof a, h);
-        fx_format_number(b, sizeof b, m->plant.max_step);
-        fx_append(msg, size, "communicationStepSize = %s: more than 1e7 internal steps of "
-                  "max_step = %s", a, b);
+    if (fx_check_substeps(h, m->plant.max_step, "max_step", msg, size))
         return -1;
-    }
     u = fx_manipulator_applied(&m->plant, v[VR_u]);
     fx_manipulator_advance(&m->plant, &m->x, &m->xd, t, h, u + v[VR_d_ext]);
     if (!(fabs(m->x) < DIVERGED && fabs(m->xd) < DIVERGED)) {

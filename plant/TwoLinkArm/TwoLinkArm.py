@@ -23,8 +23,7 @@ class TwoLinkArm(Fmi2Slave):
 
     def do_step(self, current_time, step_size):
         self.check_inputs(["tau1", "tau2"], current_time)
-        if not step_size > 0.0:
-            self.fail(f"communication step size {step_size!r}: must be > 0")
+        self.check_step(step_size, self.model.max_step, "arm_max_step")
         tau1, tau2 = self.model.applied(self.tau1, self.tau2)
         self.x = self.model.advance(self.x, current_time, step_size, tau1, tau2)
         if not all(abs(s) < 1e12 for s in self.x):

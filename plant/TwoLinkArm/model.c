@@ -9,8 +9,6 @@ const FxVariable fx_variables[FX_N_VARIABLES] = FX_VARIABLE_TABLE;
 
 /* |q| or |q'| from here on is a diverged arm (as the Python face). */
 #define DIVERGED 1e12
-/* At most this many RK4 steps per communication step (h / arm_max_step). */
-#define MAX_SUBSTEPS 1e7
 
 static const char *const state_names[4] = {"q1", "q2", "qd1", "qd2"};
 
@@ -87,13 +85,8 @@ int fx_model_step(FxModel *m, double t, double h, char *msg, size_t size)
     if (fx_check_finite(fx_variables, v, inputs, sizeof inputs / sizeof inputs[0], t, NULL,
                         msg, size))
         return -1;
-    if (!(h / m->arm.max_step <= MAX_SUBSTEPS)) {
-        fx_format_number(a, sizeof a, h);
-        fx_format_number(b, sizeof b, m->arm.max_step);
-        fx_append(msg, size, "communicationStepSize = %s: more than 1e7 internal steps of "
-                  "arm_max_step = %s", a, b);
+    if (fx_check_substeps(h, m->arm.max_step, "arm_max_step", msg, size))
         return -1;
-    }
     fx_arm_applied(&m->arm, v[VR_tau1], v[VR_tau2], tau);
     fx_arm_advance(&m->arm, m->x, t, h, tau[0], tau[1]);
     for (i = 0; i < 4; i++) {

@@ -36,6 +36,7 @@ UNITS = {
 
 # Objects kept alive for good after a failed call; see Face.fail.
 _KEEP_ALIVE = []
+MAX_SUBSTEPS = 1e7              # a plant's RK4 steps per communication step (as the C glue)
 
 
 class UnitReal(Real):
@@ -199,6 +200,16 @@ class Face(Fmi2Slave):
             x = getattr(self, name)
             if not math.isfinite(x):
                 self.fail(f"input {name} = {x!r} at t = {t:g}: must be finite")
+
+    def check_step(self, h, max_step=None, name=None):
+        """Fail a communication step h that is not finite and > 0, or that would take more
+        than MAX_SUBSTEPS internal steps of at most max_step (the parameter `name`): a
+        host's step of 1e300 s would otherwise never return."""
+        if not (math.isfinite(h) and h > 0.0):
+            self.fail(f"communication step size {h!r}: must be finite and > 0")
+        if max_step is not None and not h / max_step <= MAX_SUBSTEPS:
+            self.fail(f"communication step size {h!r}: more than {int(MAX_SUBSTEPS):,} internal "
+                      f"steps of {name} = {max_step!r}")
 
     def fail(self, message):
         """Log `message` with status error and fail the current FMI call.
