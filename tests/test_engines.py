@@ -204,3 +204,23 @@ def test_a_controller_fmu_path_is_checked_before_anything_runs(tmp_path, capsys,
     err = capsys.readouterr().err
     assert code == 2 and message in err and err.count("\n") == 1
     assert not (tmp_path / "run").exists()
+
+
+@pytest.mark.slow
+def test_an_fmpy_run_leaves_no_folder_behind(fmus, tmp_path):
+    """The fmpy master unpacks each FMU and the SSP once per process and removes them at
+    exit. Negative control: a process that ends without its exit handlers (os._exit)
+    leaves them, so the check sees folders that stay."""
+    import os
+    import subprocess
+    import sys
+    run = ("import os, sys; from fxsmc import engines, scenarios; "
+           "engines.run(scenarios.values('example1-case1', stop=0.05), 'fmpy', "
+           f"ssp={str(fmus['ClosedLoop'])!r}); sys.stdout.flush()")
+    for code, left in ((run, False), (run + "; os._exit(0)", True)):
+        tmp = tmp_path / ("left" if left else "clean")
+        tmp.mkdir()
+        subprocess.run([sys.executable, "-c", code], check=True,
+                       env=dict(os.environ, TMPDIR=str(tmp)))
+        assert bool(list(tmp.iterdir())) == left, list(tmp.iterdir())
+

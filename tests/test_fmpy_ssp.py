@@ -145,3 +145,26 @@ def test_engine_runs_the_values_and_refuses_what_it_cannot(fmus, tmp_path, capsy
         assert main(["simulate", "--scenario", "example1-case1", "--engine", "fmpy-ssp",
                      *bad, "--out", str(tmp_path / "x")]) == 2
     assert "fmpy-ssp" in capsys.readouterr().err
+
+
+def test_a_failed_run_leaves_no_folder_behind(fmus, tmp_path, monkeypatch):
+    """simulate_ssp removes the SSP and FMUs it unpacked only when it succeeds; the engine
+    has them unpacked under its own temporary folder. Negative control: the runner called
+    alone, failing the same way, leaves its folders."""
+    import tempfile
+    from fmpy.fmi1 import FMICallException
+    from fmpy.ssp.simulation import simulate_ssp
+    from fmpy.ssp.ssd import Parameter, ParameterSet
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp))
+    with pytest.raises(FmuError, match="simulate_ssp"):
+        engines.run({**scenarios.values("example1-case1", stop=0.1), "sigma": 1.5},
+                    "fmpy-ssp", ssp=fmus["ClosedLoop"])
+    assert list(tmp.iterdir()) == []
+    bad = ParameterSet(name="bad", parameters=[
+        Parameter(name="controller.sigma", type="Real", value=1.5)])
+    with pytest.raises(FMICallException):
+        simulate_ssp(str(fmus["ClosedLoop"]), stop_time=0.1, step_size=1e-3, parameter_set=bad)
+    assert len(list(tmp.iterdir())) >= 2            # the SSP's folder and an FMU's
+

@@ -10,6 +10,9 @@ values whose names it has (the SSP rule), a value qualified by its component nam
 and step: one set of its inputs, one doStep, one get of its outputs, through buffers
 allocated once.
 """
+import atexit
+import shutil
+
 import numpy as np
 
 from fxsmc import parameters
@@ -32,6 +35,7 @@ class Unit:
         key = str(path)
         if key not in _EXTRACTED:
             _EXTRACTED[key] = (read_model_description(key), extract(key))
+            atexit.register(shutil.rmtree, _EXTRACTED[key][1], ignore_errors=True)
         md, unzipped = _EXTRACTED[key]
         self.name = instance_name
         self.fmi3 = md.fmiVersion.startswith("3")

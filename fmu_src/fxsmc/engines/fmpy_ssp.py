@@ -23,8 +23,13 @@ What that runner reads and what it ignores (FMPy 0.3.32, read and measured):
   after that step: the plant's and the reference's at t_{k+1}, the controller's of its step
   at t_k. The trace here puts each at its own time, t_1 .. t_n: the runner reports no
   sample of the plant or the reference at t_0.
+- It unpacks the SSP and each FMU into folders of its own (fmpy.extract) and removes them
+  only when the run succeeds: `run` has it unpack under its own temporary folder instead.
 """
+import itertools
 import tempfile
+import threading
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -49,6 +54,25 @@ def parameter_set(ssp_file, name, components=tuple(ssp.COMPONENTS)):
     return ParameterSet(name=name, parameters=params)
 
 
+_UNPACK = threading.Lock()          # one run at a time changes where the runner unpacks
+
+
+@contextmanager
+def unpacking_under(folder):
+    """simulate_ssp's fmpy.extract, unpacking into new folders under `folder`: a run that
+    fails leaves nothing behind once `folder` goes."""
+    from fmpy import extract
+    from fmpy.ssp import simulation
+    count = itertools.count()
+    with _UNPACK:
+        simulation.extract = lambda filename: extract(
+            filename, unzipdir=str(Path(folder) / f"unpacked-{next(count)}"))
+        try:
+            yield
+        finally:
+            simulation.extract = extract
+
+
 def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=None,
         plant_fmu=None):
     """The trace of one run of `values` by simulate_ssp: the SSP as ssp.write_run_folder
@@ -71,8 +95,9 @@ def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=Non
             # Half a step past the stop: its clock sums steps (10 s at 1 ms ends at
             # 9.999999999999897 and runs 10001 steps, 1 s ends at 1.0000000000000007 and
             # runs 1000), so this runs n + 1 whatever the rounding: t_n's controller row.
-            result = simulate_ssp(str(archive), stop_time=(n + 0.5) * h, step_size=h,
-                                  parameter_set=parameter_set(archive, ssp.RUN_SET))
+            with unpacking_under(tmp):
+                result = simulate_ssp(str(archive), stop_time=(n + 0.5) * h, step_size=h,
+                                      parameter_set=parameter_set(archive, ssp.RUN_SET))
         except FMICallException as exc:
             raise FmuError(f"fmpy.ssp.simulate_ssp: {exc}") from None
     if progress is not None:

@@ -24,8 +24,10 @@ The system carries the fixed-step master and its step for libcosim (osp:FixedSte
 in the default experiment) and for OMSimulator (oms:FixedStepMaster on the system), both
 from the same step.
 """
+import atexit
 import io
 import os
+import shutil
 import tempfile
 import zipfile
 from dataclasses import dataclass, field
@@ -439,7 +441,9 @@ def folder_of(path):
             with zipfile.ZipFile(path) as z:
                 z.extractall(tmp)
         except zipfile.BadZipFile:
+            shutil.rmtree(tmp, ignore_errors=True)
             raise SspError(f"{path}: not an SSP (zip) archive") from None
+        atexit.register(shutil.rmtree, tmp, ignore_errors=True)    # no folder left behind
         _EXTRACTED[key] = tmp
     return _EXTRACTED[key]
 
