@@ -11,7 +11,6 @@ makes harmless and its Gauss-Seidel order does not; its fixed-point initialisati
 fmi2SetupExperiment on an initialised FMU, which our FMUs refuse."""
 import os
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest

@@ -232,7 +232,6 @@ def test_campaign_native_batched_equals_inprocess(tmp_path, capsys):
     batched; the summary and the progress name the engine."""
     from fxsmc.campaigns import campaign
     from fxsmc.cli import main
-    varies = [campaign.parse_vary("q0=-1,0.5,1e4"), campaign.parse_vary("controller=proposed,li")]
     rows = {}
     for engine in ("native", "inprocess"):
         out = tmp_path / engine

@@ -1,6 +1,5 @@
 """The closed loop as an SSP: generated sources, schema validity, the package, errors, and
 every scenario through the fmpy and libcosim engines against its golden trace."""
-import os
 import shutil
 import zipfile
 from pathlib import Path

@@ -1,5 +1,4 @@
 """`fxsmc validate`: the tube comparison, its verdicts, plots and input errors."""
-import math
 
 import numpy as np
 import pytest

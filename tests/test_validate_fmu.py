@@ -149,17 +149,6 @@ def test_junit_report_of_the_runs(fmus, tmp_path, capsys):
     assert "is not a FixedTimeSMC" in case.find("failure").get("message")
 
 
-def test_junit_without_the_writer_is_one_line(fmus, tmp_path, capsys, monkeypatch):
-    import sys
-    import fxsmc.results
-    monkeypatch.setitem(sys.modules, "fxsmc.results.junit", None)      # not installed
-    monkeypatch.delattr(fxsmc.results, "junit", raising=False)
-    code = main(["validate-fmu", str(fmus[fmu_key(CONTROLLER, "native")]), "--junit",
-                 str(tmp_path / "r.xml"), "--out", str(tmp_path)])
-    err = capsys.readouterr().err
-    assert code == 2 and "no JUnit writer" in err and err.count("\n") == 1
-
-
 Q = ('<ScalarVariable name="q" valueReference="33" description="measured position x1 = q at '
      'this communication point" causality="input" variability="continuous">\n'
      '      <Real start="0.0" unit="rad" />')

@@ -294,15 +294,6 @@ def cmd_validate_fmu(args):
     from fxsmc.fmi import interface
     from fxsmc.results import validate_fmu as v
     names = v.scenario_names(args.scenarios)
-    if args.junit:
-        # The one JUnit writer is fxsmc.results.junit (the runners' issue, branch
-        # h-fmpyssp); until it is merged, --junit says so before anything runs.
-        try:
-            from fxsmc.results import junit  # noqa: F401
-        except ImportError:
-            raise UsageError("--junit: this fxsmc has no JUnit writer "
-                             "(fxsmc.results.junit) yet") from None
-
     def stop(exc):                          # the one line naming what is missing or wrong
         print(f"validate-fmu: FAIL: {exc}")
         v.write_summary(args.out, args.fmu, None, [], str(exc))
