@@ -114,6 +114,12 @@ def fmus(tmp_path_factory):
     return build.build(out, log=lambda s: None)
 
 
+@pytest.fixture(scope="session")
+def native_fmus(fmus):
+    """The C FMUs (controller, plant, reference, the arm's) of the session's one build."""
+    return fmus
+
+
 def require_tool(name, path=None, find=None):
     """The path of an external tool: `path` if the caller resolved it, else what `find()`
     returns (its exception says what is missing), else found on PATH. Missing: the test is

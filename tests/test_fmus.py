@@ -36,7 +36,7 @@ def test_fmpy_validate_reports_no_problem(fmus, name):
 
 
 def test_build_is_reproducible(fmus, tmp_path):
-    again = build.build(tmp_path, log=lambda s: None)
+    again = build.build_python(tmp_path, log=lambda s: None)
     for name in (m.name for m in models.MODELS):
         assert model_description(again[name]) == model_description(fmus[name])
 

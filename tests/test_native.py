@@ -35,12 +35,6 @@ OUTPUTS = ["u", "S", "e1", "e2", "d_hat"]
 FMI2, FMI3 = fmu_key(models.CONTROLLER, "native"), fmu_key(models.CONTROLLER, "fmi3")
 
 
-@pytest.fixture(scope="session")
-def native_fmus(tmp_path_factory):
-    """The controller's native FMUs, and the plant's and reference's (for the C host)."""
-    return native.build_native(tmp_path_factory.mktemp("native"), log=lambda s: None)
-
-
 @functools.lru_cache(maxsize=None)
 def unzipped(path):
     return extract(str(path))

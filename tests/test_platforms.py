@@ -47,13 +47,6 @@ def cases():
             for p in platforms.PLATFORMS for v in (2, 3) if p.folder(v)]
 
 
-@pytest.fixture(scope="session")
-def fmus(tmp_path_factory):
-    """The native FMUs (controller, plant, reference) with every platform whose compiler is
-    here (a test needing one that is missing skips, or fails under CI, through `compiler`)."""
-    return native.build_native(tmp_path_factory.mktemp("platforms"), log=lambda s: None)
-
-
 @functools.lru_cache(maxsize=None)
 def unzipped(path):
     return Path(extract(str(path)))

@@ -7,13 +7,11 @@ import math
 import pytest
 
 from fxsmc import parameters, scenarios
-from fxsmc.campaigns import campaign, studies
-from fxsmc.engines import inprocess as simulate
+from fxsmc.campaigns import studies
 from fxsmc.paper.observer import LEVANT_LAMBDA0, Observer
 from fxsmc.paper.sampled import check_parameters
 from fxsmc.parameters import ParameterError
-from test_native import (FmuError, controller, drive, fmu_parameters, library,  # noqa: F401
-                         native_fmus, random_inputs)
+from test_native import FmuError, controller, drive, fmu_parameters, library, random_inputs
 
 ALPHA, BETA, SIGMA, K3 = 10.0, 10.0, 0.5, 4.0
 

@@ -95,15 +95,25 @@ def build(out=DEFAULT_OUT, log=print, platforms=None):
                                    "and the native engine are built from source")
     for line in skipped:                # a platform left out, when some can be built
         log(line)
-    built = build_python(out, log)
-    built.update(native.build_native(out, log=log, targets=targets))
-    for spec, kind, file in SSPS:
-        log(f"build: {file}")
-        key = ssp_key(spec) if kind == ssp.SSD_KIND else Path(file).stem
-        built[key] = ssp.pack(out / file, built, resources.source(spec.sources), spec, kind)
-    for name, lib in engine_library.build_all(out, log, targets).items():
-        built[f"engine-{name}"] = lib
-    return built
+    # Built in a folder of its own, then each file replaces its old one in one step: a
+    # process reading `out` while another builds it (two commands started at once in a
+    # fresh checkout, two test workers) sees whole files, the old or the new.
+    with tempfile.TemporaryDirectory(dir=out, prefix=".building-") as tmp:
+        tmp = Path(tmp)
+        built = build_python(tmp, log)
+        built.update(native.build_native(tmp, log=log, targets=targets))
+        for spec, kind, file in SSPS:
+            log(f"build: {file}")
+            key = ssp_key(spec) if kind == ssp.SSD_KIND else Path(file).stem
+            built[key] = ssp.pack(tmp / file, built, resources.source(spec.sources), spec,
+                                  kind)
+        for name, lib in engine_library.build_all(tmp, log, targets).items():
+            built[f"engine-{name}"] = lib
+        published = {}
+        for key, path in built.items():
+            os.replace(path, out / path.name)
+            published[key] = out / path.name
+        return published
 
 
 def copy_prebuilt(out, log=print):
