@@ -279,8 +279,27 @@ def test_libcosim_with_the_feedthrough_setting_pairs_v_applied_late_and_the_arm_
     v_applied again after setting tau_applied) hands the controllers v_applied one step late;
     their observers take that for a disturbance and the arm diverges within 0.1 s."""
     from fxsmc.engines import libcosim
+    values = ARM.values("nominal", stop=0.2)
+    assert values["torque.v_applied_feedthrough"] is True         # the set's (and default)
     with pytest.raises(SimulationError, match="diverged"):
-        libcosim.run(ARM.values("nominal", stop=0.2), arm_ssp, feedthrough=True)
+        libcosim.run(values, arm_ssp)       # as given, not as the engine record runs it
+
+
+@pytest.mark.libcosim
+def test_libcosim_runs_the_lagged_setting_given_or_not(arm_ssp, tmp_path):
+    """The engine's record sets v_applied_feedthrough = false: the same trace with the set's
+    true, with --set ...=false, and as our Jacobi master runs false."""
+    runs = []
+    for extra in ([], ["--set", "torque.v_applied_feedthrough=false"]):
+        out = tmp_path / f"run{len(runs)}"
+        assert main(["simulate", "--ssp", str(arm_ssp), "--engine", "libcosim", "--stop",
+                     "0.2", *extra, "--out", str(out)]) == 0
+        runs.append(traces.read_csv(out / "trace.csv"))
+    ours = engines.run({**ARM.values("nominal", stop=0.2), LAGGED: False}, "fmpy",
+                       order="jacobi", ssp=arm_ssp)
+    for c in ARM.columns:
+        assert np.array_equal(runs[0][c], runs[1][c]), c
+        np.testing.assert_allclose(runs[0][c], ours[c], rtol=1e-8, atol=1e-8, err_msg=c)
 
 
 def test_the_lagged_setting_in_gauss_seidel_order_is_refused_by_the_tube(arm_ssp, tmp_path):
@@ -334,6 +353,10 @@ def test_the_cli_runs_a_set_per_joint_and_applies_it_to_the_right_joint(arm_ssp,
     (["--set", "controller1.m1=3"], "controller1.m1: component 'controller1' of TwoLinkArm "
                                     "has no parameter 'm1'"),
     (["--set", "arm.m1_nominal=3"], "component 'arm' of TwoLinkArm has no parameter"),
+    # a value the engine would not run is refused, not overridden in silence
+    (["--engine", "libcosim", "--set", "torque.v_applied_feedthrough=true"],
+     "--set torque.v_applied_feedthrough=true: --engine libcosim runs v_applied_feedthrough "
+     "= false (libcosim reads v1_applied, v2_applied only after doStep)"),
 ])
 def test_the_cli_refuses_a_bad_arm_request_in_one_line(arm_ssp, tmp_path, capsys, argv,
                                                        message):

@@ -117,6 +117,7 @@ def cmd_simulate(args):
     values = _values(args)
     try:
         engine.check_system(values)
+        engine.check_given(_set_pairs(args.set))
     except EngineError as exc:
         raise UsageError(str(exc)) from None
     label = args.scenario or args.parameter_set or os.path.basename(args.ssp)

@@ -90,9 +90,12 @@ ENGINES = {e.name: e for e in (
     Engine("fmpy", "our fmpy master over the SSP's FMUs", _fmpy,
            orders=("gauss-seidel", "jacobi"), fmi_versions=(2, 3), prepare=_built_ssp),
     # libcosim 0.10 runs FMI 2.0 only, and exchanges values after every FMU stepped.
+    # It reads an FMU's outputs only right after its doStep (fxsmc.engines.libcosim).
     Engine("libcosim", "the Open Simulation Platform's libcosim over the SSP's FMUs",
            _libcosim, orders=("jacobi",), fmi_versions=(2,), module="libcosimpy",
-           prepare=_built_ssp),
+           prepare=_built_ssp, forces=(("v_applied_feedthrough", False,
+                                        "libcosim reads v1_applied, v2_applied only after "
+                                        "doStep"),)),
     # OMSimulator 3.0.0's master oms-ma exchanges values after every FMU stepped, as Jacobi
     # does; FMI 3.0 FMUs crash it (re-checked with the Int32 choices, tests/test_omsimulator.py).
     # One process per run of its own: not for campaigns.

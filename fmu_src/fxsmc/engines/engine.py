@@ -40,6 +40,9 @@ class Engine:
     initial_exchange: bool = True   # False: every input is 0 at its first step, and its
                                 # trace starts at t = h (fmpy's simulate_ssp)
     every_system: bool = True   # False: the single-link loop only (not the two-link arm)
+    forces: tuple = ()          # (row, value, why): a row it runs at that value in every
+                                # component, whatever the set says; a --set of another
+                                # value is refused (check_given)
     prepare: Callable = None    # (log) -> run's keywords a campaign builds once for its runs
 
     @property
@@ -103,6 +106,20 @@ class Engine:
                               f"{system}: --engine "
                               f"{_either(_names(lambda e: e.every_system))}")
 
+    def check_given(self, given):
+        """EngineError when `given` ({name or COMPONENT.NAME: value}, as --set gives them)
+        asks for another value of a row this engine runs at its own (`forces`)."""
+        for name, value in given.items():
+            for row, forced, why in self.forces:
+                if name.rpartition(".")[2] == row and value != forced:
+                    raise EngineError(f"--set {name}={_text(value)}: --engine {self.name} "
+                                      f"runs {row} = {_text(forced)} ({why})")
+
+    def forced(self, values):
+        """`values` with the rows this engine runs at its own value (`forces`) set to it."""
+        own = {row: forced for row, forced, _ in self.forces}
+        return {k: own.get(k.rpartition(".")[2], x) for k, x in values.items()}
+
     def check_campaign(self):
         if not self.campaigns:
             raise EngineError(f"campaigns and tunes run on --engine "
@@ -122,9 +139,15 @@ class Engine:
         order = self.check(order, controller_fmu, plant_fmu)
         self.check_system(values)
         self.require()
-        return self.runner(values, order=order, ssp=ssp, controller_fmu=controller_fmu,
+        return self.runner(self.forced(values), order=order, ssp=ssp,
+                           controller_fmu=controller_fmu,
                            plant_fmu=plant_fmu, progress=progress,
                            wire_u_applied=wire_u_applied, log=log, library=library)
+
+
+def _text(value):
+    """A value as --set spells it: true/false for a Boolean."""
+    return str(value).lower() if isinstance(value, bool) else repr(value)
 
 
 def is_fmu_path(kind):

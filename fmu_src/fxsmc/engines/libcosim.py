@@ -11,8 +11,9 @@ Enumerations), set from the SSVs' ssv:Integer values.
 
 libcosim reads an FMU's outputs only right after its doStep, never again after setting an
 input they depend on directly: the two-link arm's torque block therefore runs with
-v_applied_feedthrough = false here (its v_applied from its own state at doStep, the command
-a Jacobi arm integrates next); with true the controllers get v_applied one step late and the
+v_applied_feedthrough = false on this engine (its v_applied from its own state at doStep,
+the command a Jacobi arm integrates next; the engine's record, fxsmc.engines, sets it and
+refuses a --set of true); with true the controllers get v_applied one step late and the
 arm diverges (tests/test_two_link_arm.py).
 """
 import math
@@ -24,11 +25,8 @@ import numpy as np
 from fxsmc.engines.trace import SimulationError, steps
 from fxsmc.fmi import ssp
 
-LAGGED = "v_applied_feedthrough"       # the torque block's row this engine sets to false
-
-
 def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=None,
-        plant_fmu=None, feedthrough=False):
+        plant_fmu=None):
     from libcosimpy.CosimEnums import CosimVariableType
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
@@ -38,8 +36,6 @@ def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=Non
     log_output_level(CosimLogLevel.ERROR)
     system = ssp.load(ssp_path)
     spec = system.spec                  # its trace (fxsmc.fmi.systems)
-    values = {k: feedthrough if k.rpartition(".")[2] == LAGGED else x
-              for k, x in values.items()}
     h, n = values["step"], steps(values)
     step_ns = int(round(h * 1e9))
     if abs(step_ns * 1e-9 - h) > 1e-15 * max(1.0, h):
