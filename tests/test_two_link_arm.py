@@ -197,10 +197,13 @@ def test_the_fmi3_fmus_and_the_pythonfmu_ones_give_the_library_loop_too(arm_ssp)
     for c in ARM.columns:
         assert np.array_equal(fmi3[c], lib[c]), c
         np.testing.assert_allclose(python[c], lib[c], rtol=1e-12, atol=1e-12, err_msg=c)
-    # the lagged mode (libcosim's) is the same in the Python, FMI 2.0 and FMI 3.0 torque blocks
-    lag = {**v, "torque.v_applied_feedthrough": False}
+    # the lagged mode (libcosim's) is the same in the Python, FMI 2.0 and FMI 3.0 torque
+    # blocks, its actuator-limit correction too (both joints' commands exceed their limits)
+    lag = {**v, "torque.v_applied_feedthrough": False, "arm.tau1_max": 100.0,
+           "arm.tau2_max": 40.0}
     runs = [engines.run(lag, "fmpy", order="jacobi", ssp=arm_ssp, controller_fmu=k,
                         plant_fmu=k) for k in ("native", "fmi3", "python")]
+    assert np.max(np.abs(runs[0]["tau_1"])) > 100.0 and np.max(np.abs(runs[0]["tau_2"])) > 40
     for c in ARM.columns:
         assert np.array_equal(runs[1][c], runs[0][c]), c
         np.testing.assert_allclose(runs[2][c], runs[0][c], rtol=1e-12, atol=1e-12, err_msg=c)
