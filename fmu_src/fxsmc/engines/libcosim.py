@@ -25,6 +25,7 @@ import numpy as np
 from fxsmc.engines.trace import SimulationError, steps
 from fxsmc.fmi import ssp
 
+
 def run(values, ssp_path, wire_u_applied=True, progress=None, controller_fmu=None,
         plant_fmu=None):
     from libcosimpy.CosimEnums import CosimVariableType
