@@ -214,13 +214,12 @@ def test_an_fmpy_run_leaves_no_folder_behind(fmus, tmp_path):
     import os
     import subprocess
     import sys
-    run = ("import os, sys; from fxsmc import engines, scenarios; "
+    run = ("import os; from fxsmc import engines, scenarios; "
            "engines.run(scenarios.values('example1-case1', stop=0.05), 'fmpy', "
-           f"ssp={str(fmus['ClosedLoop'])!r}); sys.stdout.flush()")
+           f"ssp={str(fmus['ClosedLoop'])!r})")
     for code, left in ((run, False), (run + "; os._exit(0)", True)):
         tmp = tmp_path / ("left" if left else "clean")
         tmp.mkdir()
         subprocess.run([sys.executable, "-c", code], check=True,
                        env=dict(os.environ, TMPDIR=str(tmp)))
         assert bool(list(tmp.iterdir())) == left, list(tmp.iterdir())
-

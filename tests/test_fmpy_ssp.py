@@ -167,4 +167,3 @@ def test_a_failed_run_leaves_no_folder_behind(fmus, tmp_path, monkeypatch):
     with pytest.raises(FMICallException):
         simulate_ssp(str(fmus["ClosedLoop"]), stop_time=0.1, step_size=1e-3, parameter_set=bad)
     assert len(list(tmp.iterdir())) >= 2            # the SSP's folder and an FMU's
-
