@@ -82,7 +82,6 @@ class Run:
     values: dict
     trace: dict
     metrics: dict
-    bounds: list
     engine: str
     seconds: float
 
@@ -95,8 +94,7 @@ def run(values):
     t0 = time.perf_counter()
     trace = engines.run(values, name)
     seconds = time.perf_counter() - t0
-    return Run(values, trace, metrics.compute(trace, values["sigma"]), run_bounds(values),
-               name, seconds)
+    return Run(values, trace, metrics.compute(trace, values["sigma"]), name, seconds)
 
 
 def run_bounds(values):
