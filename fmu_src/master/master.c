@@ -7,6 +7,7 @@
 #include <windows.h>
 #else
 #include <dlfcn.h>
+#include <poll.h>
 #include <signal.h>
 #include <sys/mman.h>
 #include <sys/types.h>
@@ -947,17 +948,26 @@ int fxm_run_batch(FxmMaster *m, int n_runs, const int *run_starts, const int *s_
             s_status[i] = -1;
         while (next < n_runs) {
             pid_t pid;
-            int wstatus = 0, done = 0;
+            int wstatus = 0, done = 0, alive[2];
             ctl->current = next;
             ctl->started = now();
             ctl->where[0] = ctl->where[1] = -1;
             fflush(NULL);
+            /* The child holds the write end of `alive`: its end, however it comes, wakes
+               the parent's poll, which otherwise sleeps until the current run's deadline. */
+            if (pipe(alive) != 0) {
+                code = fail(m, FXM_USAGE, "pipe failed");
+                break;
+            }
             pid = fork();
             if (pid < 0) {
+                close(alive[0]);
+                close(alive[1]);
                 code = fail(m, FXM_USAGE, "fork failed");
                 break;
             }
             if (pid == 0) {                 /* the child: run, then leave without cleanup */
+                close(alive[0]);
                 /* the signal of a fault ends it at once (no host's handler, e.g. Python's
                    faulthandler, in the copy of its process) */
                 signal(SIGSEGV, SIG_DFL);
@@ -975,9 +985,15 @@ int fxm_run_batch(FxmMaster *m, int n_runs, const int *run_starts, const int *s_
                 }
                 _exit(0);
             }
+            close(alive[1]);
             while (!done) {
-                pid_t w = waitpid(pid, &wstatus, WNOHANG);
+                pid_t w;
                 long cur = ctl->current;
+                struct pollfd end = {alive[0], POLLIN, 0};
+                /* at most 0.1 s: a grandchild an FMU forked may hold the pipe open too */
+                double left = limit > 0.0 ? ctl->started + limit - now() : 0.1;
+                poll(&end, 1, left <= 0.0 ? 0 : left >= 0.1 ? 100 : (int)(left * 1e3) + 1);
+                w = waitpid(pid, &wstatus, WNOHANG);
                 if (w == pid) {
                     done = 1;
                     if (cur < n_runs && s_status[cur] == -1) {   /* it died in run cur */
@@ -1011,11 +1027,9 @@ int fxm_run_batch(FxmMaster *m, int n_runs, const int *run_starts, const int *s_
                     while (next < n_runs && s_status[next] != -1)
                         next++;
                     done = 1;
-                } else {
-                    struct timespec pause = {0, 200000};    /* 0.2 ms */
-                    nanosleep(&pause, NULL);
                 }
             }
+            close(alive[0]);
         }
         memcpy(out, s_out, n_out * sizeof(double));
         memcpy(status, s_status, (size_t)n_runs * sizeof(int));

@@ -432,6 +432,14 @@ class _client:
             self.cluster.close()
 
 
+def _ok(rows, engine):
+    """A benchmark counts runs that ran: RuntimeError naming the first that failed."""
+    bad = next((r for r in rows if r["status"] != "ok"), None)
+    if bad is not None:
+        raise RuntimeError(f"bench campaign: a run on the {engine} engine failed: "
+                           f"{bad['error']}")
+
+
 def scale_benchmark(n_runs=20, scenario="example1-case1", log=print, native_runs=None):
     """Runs per second: serial in one process, on a LocalCluster of 1 and of 2 workers (the
     in-process engine), the fmpy engine on 2 workers, and the engines of ~1 ms runs (native,
@@ -440,8 +448,6 @@ def scale_benchmark(n_runs=20, scenario="example1-case1", log=print, native_runs
     the median of 50 in this process); cluster start-up not counted."""
     d = _distributed()
     Client, LocalCluster, wait = d.Client, d.LocalCluster, d.wait
-    from fxsmc.fmi import engine_library
-    from fxsmc.engines import built_ssp
     plan = [{"q0": -1.0 - 0.01 * i} for i in range(n_runs)]
     result = {"runs": n_runs, "scenario": scenario}
     t0 = time.perf_counter()
@@ -450,19 +456,20 @@ def scale_benchmark(n_runs=20, scenario="example1-case1", log=print, native_runs
     serial = time.perf_counter() - t0
     result["serial_runs_per_s"] = n_runs / serial
     log(f"bench campaign: serial {n_runs / serial:.2f} runs/s")
-    ssp = str(built_ssp())
-    library = str(engine_library.ensure(log=log))
     native_plan = [{"q0": -1.0 - 0.01 * i} for i in range(native_runs or 20 * n_runs)]
     # the engines of ~1 ms runs (their records ask bench for many runs): batched tasks
     batched = [e for e in engines.campaign_engines() if engines.get(e).bench_runs]
+    resources = {e: prepare(e, log) for e in ["fmpy", *batched]}   # each its own library
+    resources["inprocess"] = (None, None)
     alone = {}
     for engine in batched:      # the compute bound: 2 workers / the time of one run alone
-        run_one(scenario, {}, {"q0": -1.0}, engine, ssp, library)
+        _ok([run_one(scenario, {}, {"q0": -1.0}, engine, *resources[engine])], engine)
         times = []
         for r in native_plan[:50]:
             t0 = time.perf_counter()
-            run_one(scenario, {}, r, engine, ssp, library)
+            row = run_one(scenario, {}, r, engine, *resources[engine])
             times.append(time.perf_counter() - t0)
+            _ok([row], engine)
         alone[engine] = sorted(times)[len(times) // 2]
         result[f"{engine}_compute_bound_2_workers_runs_per_s"] = 2 / alone[engine]
         log(f"bench campaign: {engine}: one run alone {1e3 * alone[engine]:.3f} ms (median), "
@@ -474,16 +481,19 @@ def scale_benchmark(n_runs=20, scenario="example1-case1", log=print, native_runs
                           dashboard_address=DASHBOARD, silence_logs=40) as cluster, \
                 Client(cluster) as client:
             # warm-up: import fxsmc (and unpack the FMUs, load the library) on every worker
+            res = resources[engine]
             wait([client.submit(run_one, scenario, {"stop": 0.01}, {"q0": float(i)}, engine,
-                                ssp, library, pure=False) for i in range(2 * workers)])
-            client.run(run_one, scenario, {"stop": 0.01}, {"q0": -1.0}, engine, ssp, library)
+                                *res, pure=False) for i in range(2 * workers)])
+            client.run(run_one, scenario, {"stop": 0.01}, {"q0": -1.0}, engine, *res)
             size = batch_size(engine, len(runs_), workers)
             batches = [[(str(i), r) for i, r in enumerate(runs_[j:j + size], j)]
                        for j in range(0, len(runs_), size)]
             t0 = time.perf_counter()
-            wait([client.submit(run_batch, scenario, {}, b, engine, ssp, library, pure=False)
-                  for b in batches])
+            futures = [client.submit(run_batch, scenario, {}, b, engine, *res, pure=False)
+                       for b in batches]
+            wait(futures)
             dt = time.perf_counter() - t0
+            _ok([row for f in futures for _, _, row in f.result()], engine)
         key = f"{engine}_{workers}_workers_runs_per_s"
         result[key] = len(runs_) / dt
         log(f"bench campaign: {engine}, {workers} worker(s), {size} run(s) per task: "

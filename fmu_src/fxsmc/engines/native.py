@@ -11,6 +11,7 @@ the FMUs number their items (Integer 1..N).
 """
 import ctypes
 import functools
+import threading
 
 import numpy as np
 
@@ -60,6 +61,12 @@ MAPPED = {
     (FxReference, "frequency"): "ref_frequency", (FxReference, "phase"): "ref_phase",
     (FxReference, "offset"): "ref_offset",
 }
+# Idle trace buffers of `metrics`, by shape: a campaign's worker reuses one per run. A new
+# (steps + 1) x columns buffer per run (1.6 MB for 10^4 steps) is an mmap and its page faults
+# in a Dask worker, whose glibc has a fixed trim threshold (MALLOC_TRIM_THRESHOLD_): a third
+# more time per run there (measured, docs/c-master.md).
+_BUFFERS = {}
+_LOCK = threading.Lock()
 NOMINAL = {"m_nominal": "m", "b_viscous_nominal": "b_viscous", "n_nominal": "n"}
 ERRORS = {1: parameters.ParameterError, 2: SimulationError, 3: Diverged,
           4: parameters.ParameterError}
@@ -190,11 +197,20 @@ def metrics(values, library_path=None):
     from fxsmc.engines import cmaster
     if cmaster.library_if_built() is None:
         return None
-    rows = _rows(values, None, library_path)
-    cols = COLUMNS[1:] + INPUT_COLUMNS          # after time
-    e1_u_S = {n: cols.index(n) for n in ("e1", "u", "S")}
-    return cmaster.metrics_of(rows, [e1_u_S], [values["sigma"]],
-                              (cols.index("d"), cols.index("d_hat"), values["m"]))[0]
+    shape = (steps(values) + 1, len(COLUMNS + INPUT_COLUMNS))
+    with _LOCK:
+        idle = _BUFFERS.get(shape)
+        rows, work = idle.pop() if idle else (np.empty(shape), np.empty(shape[0]))
+    try:
+        _rows(values, None, library_path, rows)
+        cols = COLUMNS[1:] + INPUT_COLUMNS          # after time
+        e1_u_S = {n: cols.index(n) for n in ("e1", "u", "S")}
+        return cmaster.metrics_of(rows, [e1_u_S], [values["sigma"]],
+                                  (cols.index("d"), cols.index("d_hat"), values["m"]),
+                                  work)[0]
+    finally:
+        with _LOCK:
+            _BUFFERS.setdefault(shape, []).append((rows, work))
 
 
 def metrics_batch(values_list, library_path=None, limit=None):
@@ -210,12 +226,17 @@ def metrics_batch(values_list, library_path=None, limit=None):
     return out
 
 
-def _rows(values, out=None, library_path=None):
-    """The run's trace buffer, rows of COLUMNS + INPUT_COLUMNS."""
+def _rows(values, out=None, library_path=None, rows=None):
+    """The run's trace buffer, rows of COLUMNS + INPUT_COLUMNS: `rows` (a C-contiguous
+    float64 array of that shape) or a new one."""
     lib = library(out, library_path)
     s = setup(values)
     ctrl = controller_values(values)
-    rows = np.empty((s.n_steps + 1, len(COLUMNS + INPUT_COLUMNS)))
+    shape = (s.n_steps + 1, len(COLUMNS + INPUT_COLUMNS))
+    if rows is None:
+        rows = np.empty(shape)
+    elif rows.shape != shape or rows.dtype != np.float64 or not rows.flags.c_contiguous:
+        raise ValueError(f"rows: a C-contiguous float64 array of shape {shape} expected")
     msg = ctypes.create_string_buffer(2048)
     dp = ctypes.POINTER(ctypes.c_double)
     status = lib.fx_closed_loop_run(ctrl.ctypes.data_as(dp), ctypes.byref(s),
