@@ -94,16 +94,21 @@ def test_the_offered_ssp_binds_the_pages_set(tmp_path):
 
 
 def _app_without(monkeypatch, refused):
-    """(exit code, stderr) of `fxsmc app` with the modules `refused` failing to import."""
-    real = extras.importlib.import_module
+    """(exit code, stderr) of `fxsmc app` with the modules `refused` not installed: not
+    found, and failing to import."""
+    real, real_find = extras.importlib.import_module, extras.importlib.util.find_spec
 
     def refuse(name, *a):
         if name.split(".")[0] in refused:
             raise ImportError(name)
         return real(name, *a)
+
+    def not_found(name, *a):
+        return None if name.split(".")[0] in refused else real_find(name, *a)
     err = io.StringIO()
     with monkeypatch.context() as m, redirect_stderr(err):
         m.setattr(extras.importlib, "import_module", refuse)
+        m.setattr(extras.importlib.util, "find_spec", not_found)
         code = cli.main(["app"])
     return code, err.getvalue()
 

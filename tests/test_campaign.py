@@ -81,6 +81,40 @@ def test_dask_gives_the_serial_rows_and_resume_skips_done_runs(tmp_path):
     assert len(rows) == 8 and len({r["run"] for r in rows}) == 8   # nothing repeated
 
 
+def test_count_runs_is_the_plans_length_and_the_plan_streams():
+    varies = [campaign.parse_vary(v) for v in ("q0=lin:-1:1:7", "controller=proposed,li",
+                                               "m=uniform:0.9:1.1")]
+    assert campaign.count_runs(varies, samples=3) == len(campaign.runs(varies, 3)) == 42
+    assert campaign.count_runs(varies[:2], samples=3) == 14     # no distribution: 1 sample
+    assert list(campaign.iter_runs(varies, 3, seed=2)) == campaign.runs(varies, 3, seed=2)
+
+
+@pytest.mark.slow  # a Dask LocalCluster
+def test_the_native_engine_goes_to_dask_only_when_the_cores_would_save_a_clusters_start(
+        tmp_path, monkeypatch):
+    """The native engine runs on one core in the campaign's process; with a start that
+    costs nothing (CLUSTER_START 0) the runs after its first two batches go to Dask, and
+    the rows are the same either way."""
+    started = []
+    real = campaign._client
+
+    class counted(real):
+        def __enter__(self):
+            started.append(1)
+            return super().__enter__()
+    monkeypatch.setattr(campaign, "_client", counted)
+    varies = [campaign.parse_vary("q0=lin:-1.5:-0.5:40")]
+    here = campaign.execute(tmp_path / "here", "example1-case1", varies, {"stop": 0.5},
+                            engine="native", log=lambda s: None)
+    assert started == []
+    monkeypatch.setattr(campaign, "CLUSTER_START", 0.0)
+    dask = campaign.execute(tmp_path / "dask", "example1-case1", varies, {"stop": 0.5},
+                            engine="native", log=lambda s: None)
+    assert started == [1]
+    key = lambda r: r["run"]                                        # noqa: E731
+    assert sorted(here, key=key) == sorted(dask, key=key) and len(here) == 40
+
+
 @pytest.mark.slow  # a Dask LocalCluster
 def test_a_failing_run_is_a_row_not_a_crash(tmp_path):
     varies = [campaign.parse_vary("q0=-1,1e4"), campaign.parse_vary("controller=li")]

@@ -284,14 +284,19 @@ def test_a_segfault_in_one_run_of_50_is_one_failed_row_naming_it(native_user_loo
         assert float(ok[campaign.run_key(i, plan[i])]["IAE"]) == alone["IAE"]
 
 
-def test_a_hang_is_cut_at_the_runs_limit_and_an_abort_is_its_runs_failure(native_user_loops):
+@pytest.mark.parametrize("processes", (1, 2, 3))
+def test_a_hang_is_cut_at_the_runs_limit_and_an_abort_is_its_runs_failure(native_user_loops,
+                                                                          processes):
+    """In one child process or several at once (each taking every p-th run), each fault is
+    its own run's, and the others are their runs alone."""
     from fxsmc.campaigns import campaign
     path = native_user_loops["MyLoop"]
     scenario = f"{ssp.load(path).spec.ident}:mine"
     faults = {3: 2, 5: 3, 7: 4}             # hang, abort, an fmi2Error
     batch = [(str(i), {"msd.k": 5.0 + i, "msd.fault": faults.get(i, 0)}) for i in range(10)]
     rows = {k: row for k, _, row in campaign.run_batch(scenario, {"stop": 1.0}, batch,
-                                                       "cmaster", ssp=str(path), limit=1.0)}
+                                                       "cmaster", ssp=str(path), limit=1.0,
+                                                       processes=processes)}
     assert rows["3"]["error"] == ("RunFault: the run outlived its limit of 1 s in msd's doStep "
                                   "and was stopped")
     assert rows["5"]["error"] == ("RunFault: the run's process was killed by signal 6 "
@@ -303,6 +308,35 @@ def test_a_hang_is_cut_at_the_runs_limit_and_an_abort_is_its_runs_failure(native
     for k in ("0", "4", "9"):               # the runs after a fault are the runs alone
         assert rows[k] == campaign.run_one(scenario, {"stop": 1.0}, dict(batch[int(k)][1]),
                                            "cmaster", ssp=str(path))
+
+
+def test_a_campaign_on_cmaster_runs_in_its_own_process_on_every_core(native_user_loops,
+                                                                    tmp_path, monkeypatch):
+    """No --workers, no --scheduler: no Dask cluster is started (the C master's batches use
+    every core by themselves), the segfault is still its run's failed row, and the rows are
+    the Dask campaign's; negative control: with --workers, a cluster is started."""
+    from fxsmc.campaigns import campaign
+    path = native_user_loops["MyLoop"]
+    scenario = f"{ssp.load(path).spec.ident}:mine"
+    plan = [{"msd.k": 4.0 + 0.1 * i, "msd.fault": int(i == 5)} for i in range(30)]
+    on_dask = campaign._client
+
+    def no_cluster(*a):
+        raise AssertionError("a Dask cluster was started")
+    monkeypatch.setattr(campaign, "_client", no_cluster)
+    monkeypatch.setattr(campaign, "CLUSTER_START", 0.0)     # whatever it would save
+    local = campaign.execute(tmp_path / "local", scenario, [], {"stop": 1.0},
+                             engine="cmaster", plan=plan, ssp=str(path))
+    assert len(local) == 30 and [r["msd.fault"] for r in local
+                                 if r["status"] != "ok"] == ["1"]
+    with pytest.raises(AssertionError, match="cluster was started"):
+        campaign.execute(tmp_path / "asked", scenario, [], {"stop": 1.0}, engine="cmaster",
+                         plan=plan, ssp=str(path), workers=1)
+    monkeypatch.setattr(campaign, "_client", on_dask)
+    dask = campaign.execute(tmp_path / "dask", scenario, [], {"stop": 1.0}, engine="cmaster",
+                            plan=plan, ssp=str(path), workers=1)
+    key = lambda r: r["run"]                                        # noqa: E731
+    assert sorted(local, key=key) == sorted(dask, key=key)
 
 
 def test_a_task_of_one_run_keeps_its_segfault_too(native_user_loops):

@@ -2,6 +2,7 @@
 the FMUs, of `simulate` or of `validate` needs none of them; a command that needs one says
 which in one line (MissingExtra), instead of failing on an import."""
 import importlib
+import importlib.util
 
 # module -> the extra of pyproject.toml that installs it
 EXTRA = {"matplotlib": "plots", "libcosimpy": "libcosim", "dask": "campaigns",
@@ -31,13 +32,18 @@ def require(module, what):
 
 
 def require_all(modules, what):
-    """require() each of `modules` before any work, so that a command lacking two extras
-    names both in its one line rather than one per attempt."""
+    """Check that each of `modules` is installed before any work, so that a command lacking
+    two extras names both in its one line rather than one per attempt. Found, not imported
+    (Dask's distributed takes 0.5 s to import, which a campaign that runs in its own process
+    never needs): require() imports a module where it is used, and says there if an
+    installed one cannot load its library."""
     missing = []
     for module in modules:
         try:
-            require(module, what)
-        except MissingExtra:
+            found = importlib.util.find_spec(module) is not None
+        except (ImportError, ValueError):      # a parent package missing, a broken one
+            found = False
+        if not found:
             missing.append(module.split(".")[0])
     if missing:
         raise _missing(what, missing)

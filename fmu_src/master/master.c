@@ -25,7 +25,7 @@
 #include "fmi3FunctionTypes.h"
 #include "master.h"
 
-#define FXM_API_VERSION 4
+#define FXM_API_VERSION 5
 #define FXM_DIVERGED_SIZE 1e12      /* fxsmc.engines.trace.DIVERGED */
 #define FXM_TEXT 1024
 
@@ -806,8 +806,8 @@ double fxm_rms_error(const double *rows, long n_rows, int n_cols, int d, int d_h
 
 /* -- a batch of runs, each fault kept in its run ------------------------------------------ */
 #ifndef _WIN32
-typedef struct {
-    volatile long current;          /* the run the child is in */
+typedef struct {                    /* one child's place, in memory it shares */
+    volatile long current;          /* the run the child is in (-1: none yet) */
     volatile double started;        /* when it began it (monotonic seconds) */
     volatile int where[2];          /* the unit and the call it is in (at) */
 } Control;
@@ -881,6 +881,180 @@ static int batch_run(FxmMaster *m, const Batch *b, long i, double *out, int *sta
     return s;
 }
 
+#ifndef _WIN32
+/* The next run of child `k` of `p` from run `from` on: runs k, k + p, k + 2p, ... not yet
+   done (status -1), or n_runs. */
+static long next_of(long from, int k, int p, long n_runs, const int *s_status)
+{
+    long i = from < k ? k : from + ((k - from % p) % p + p) % p;
+    while (i < n_runs && s_status[i] != -1)
+        i += p;
+    return i < n_runs ? i : n_runs;
+}
+
+/* Child `k` of a batch: runs next_of(...) one after the other on its copy of the
+   instances, then leaves without cleanup; after a run that failed in an FMU it leaves
+   (its instances may be broken) and a fresh child goes on. */
+static void child(FxmMaster *m, const Batch *b, int k, int p, Control *slot, double *s_out,
+                  int *s_status, char *s_msg, size_t message_size)
+{
+    long i;
+    /* the signal of a fault ends it at once (no host's handler, e.g. Python's
+       faulthandler, in the copy of its process) */
+    signal(SIGSEGV, SIG_DFL);
+    signal(SIGBUS, SIG_DFL);
+    signal(SIGFPE, SIG_DFL);
+    signal(SIGILL, SIG_DFL);
+    signal(SIGABRT, SIG_DFL);
+    m->where = slot->where;
+    for (i = next_of(0, k, p, b->n_runs, s_status); i < b->n_runs;
+         i = next_of(i + 1, k, p, b->n_runs, s_status)) {
+        slot->started = now();
+        slot->current = i;
+        if (batch_run(m, b, i, s_out, s_status, s_msg, message_size) != FXM_OK
+            && s_status[i] == FXM_FMU)
+            _exit(0);
+    }
+    _exit(0);
+}
+
+/* The batch in `p` child processes at once, child k taking every p-th run from run k: a
+   run that kills its child (a signal) or outlives `limit` s is that run's failure, and a
+   new child k goes on from its next run. The results live in shared memory; the parent
+   sleeps in poll() on a pipe each child holds open (its end, however it comes, wakes the
+   parent) or until the earliest deadline of a run in progress. */
+static int isolated(FxmMaster *m, const Batch *b, int p, double limit, double *out,
+                    int *status, char *messages, size_t message_size)
+{
+    const long n_runs = b->n_runs;
+    const size_t n_out = (size_t)n_runs * b->stride;
+    const size_t size = (size_t)p * sizeof(Control) + n_out * sizeof(double)
+                        + (size_t)n_runs * (sizeof(int) + message_size);
+    unsigned char *shared = mmap(NULL, size, PROT_READ | PROT_WRITE,
+                                 MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+    Control *slots;
+    double *s_out;
+    int *s_status, code = FXM_OK, k, running = 0;
+    char *s_msg;
+    pid_t pid[FXM_MAX_PROCESSES];
+    int alive[FXM_MAX_PROCESSES];       /* the read end of child k's pipe, -1: none */
+    long i;
+    if (shared == MAP_FAILED)
+        return fail(m, FXM_USAGE, "mmap of %lu bytes failed", (unsigned long)size);
+    slots = (Control *)shared;
+    s_out = (double *)(shared + (size_t)p * sizeof(Control));
+    s_status = (int *)(s_out + n_out);
+    s_msg = (char *)(s_status + n_runs);
+    for (i = 0; i < n_runs; i++)
+        s_status[i] = -1;
+    for (k = 0; k < p; k++)
+        alive[k] = -1;
+    for (;;) {
+        struct pollfd ends[FXM_MAX_PROCESSES];
+        double wait = 0.1;  /* at most: a grandchild an FMU forked may hold a pipe open */
+        int n = 0;
+        /* start child k where it has runs left and none is running */
+        for (k = 0; k < p && code == FXM_OK; k++) {
+            int fds[2];
+            if (alive[k] >= 0 || next_of(0, k, p, n_runs, s_status) >= n_runs)
+                continue;
+            slots[k].current = -1;
+            slots[k].where[0] = slots[k].where[1] = -1;
+            fflush(NULL);
+            if (pipe(fds) != 0) {
+                code = fail(m, FXM_USAGE, "pipe failed");
+                break;
+            }
+            pid[k] = fork();
+            if (pid[k] < 0) {
+                close(fds[0]);
+                close(fds[1]);
+                code = fail(m, FXM_USAGE, "fork failed");
+                break;
+            }
+            if (pid[k] == 0) {
+                close(fds[0]);
+                child(m, b, k, p, &slots[k], s_out, s_status, s_msg, message_size);
+            }
+            close(fds[1]);
+            alive[k] = fds[0];
+            running++;
+        }
+        if (running == 0)
+            break;
+        for (k = 0; k < p; k++)
+            if (alive[k] >= 0) {
+                ends[n].fd = alive[k];
+                ends[n].events = POLLIN;
+                ends[n++].revents = 0;
+                if (limit > 0.0 && slots[k].current >= 0) {
+                    double left = slots[k].started + limit - now();
+                    wait = left < wait ? left : wait;
+                }
+            }
+        poll(ends, (nfds_t)n, wait <= 0.0 ? 0 : (int)(wait * 1e3) + 1);
+        for (k = 0; k < p; k++) {
+            int wstatus = 0;
+            long cur = slots[k].current;
+            pid_t w;
+            char place[300];
+            if (alive[k] < 0)
+                continue;
+            w = waitpid(pid[k], &wstatus, WNOHANG);
+            if (w == pid[k]) {
+                if (cur >= 0 && s_status[cur] == -1) {      /* it died in run cur */
+                    char *msg = s_msg + (size_t)cur * message_size;
+                    where_text(m, &slots[k], place, sizeof place);
+                    s_status[cur] = FXM_CRASHED;
+                    if (WIFSIGNALED(wstatus))
+                        snprintf(msg, message_size, "the run's process was killed by "
+                                 "signal %d (%s)%s", WTERMSIG(wstatus),
+                                 strsignal(WTERMSIG(wstatus)), place);
+                    else
+                        snprintf(msg, message_size, "the run's process exited with "
+                                 "status %d%s", WEXITSTATUS(wstatus), place);
+                }
+            } else if (w < 0) {
+                code = fail(m, FXM_USAGE, "waitpid failed");
+            } else if (limit > 0.0 && cur >= 0 && now() - slots[k].started > limit
+                       && s_status[cur] == -1) {
+                kill(pid[k], SIGKILL);
+                waitpid(pid[k], &wstatus, 0);
+                /* judged on run cur: if the child had just moved on, the run it was in is
+                   not done and its new child runs it again */
+                if (slots[k].current == cur && s_status[cur] == -1) {
+                    where_text(m, &slots[k], place, sizeof place);
+                    s_status[cur] = FXM_TIMEOUT;
+                    snprintf(s_msg + (size_t)cur * message_size, message_size,
+                             "the run outlived its limit of %g s%s and was stopped", limit,
+                             place);
+                }
+            } else {
+                continue;
+            }
+            close(alive[k]);
+            alive[k] = -1;
+            running--;
+        }
+        if (code != FXM_OK) {           /* stop the others */
+            for (k = 0; k < p; k++)
+                if (alive[k] >= 0) {
+                    kill(pid[k], SIGKILL);
+                    waitpid(pid[k], NULL, 0);
+                    close(alive[k]);
+                    alive[k] = -1;
+                }
+            break;
+        }
+    }
+    memcpy(out, s_out, n_out * sizeof(double));
+    memcpy(status, s_status, (size_t)n_runs * sizeof(int));
+    memcpy(messages, s_msg, (size_t)n_runs * message_size);
+    munmap(shared, size);
+    return code;
+}
+#endif
+
 int fxm_run_batch(FxmMaster *m, int n_runs, const int *run_starts, const int *s_unit,
                   const int *s_type, const unsigned *s_vr, const double *s_value, double h,
                   long n_steps, int n_inst, const int *cols, const double *sigma, int n_bands,
@@ -921,120 +1095,10 @@ int fxm_run_batch(FxmMaster *m, int n_runs, const int *run_starts, const int *s_
     for (i = 0; i < n_runs; i++)
         status[i] = -1;
 #ifndef _WIN32
-    if (isolate) {
-        /* Each child process runs the batch from `next` on, on its copy of the instances;
-           a run that kills it (a signal) or outlives `limit` is that run's failure, and a
-           new child goes on from the run after it. The results live in shared memory. */
-        const size_t n_out = (size_t)n_runs * b.stride;
-        const size_t size = sizeof(Control) + n_out * sizeof(double)
-                            + (size_t)n_runs * (sizeof(int) + message_size);
-        unsigned char *shared = mmap(NULL, size, PROT_READ | PROT_WRITE,
-                                     MAP_SHARED | MAP_ANONYMOUS, -1, 0);
-        Control *ctl;
-        double *s_out;
-        int *s_status;
-        char *s_msg;
-        long next = 0;
-        if (shared == MAP_FAILED) {
-            free(b.rows);
-            free(b.work);
-            return fail(m, FXM_USAGE, "mmap of %lu bytes failed", (unsigned long)size);
-        }
-        ctl = (Control *)shared;
-        s_out = (double *)(shared + sizeof(Control));
-        s_status = (int *)(s_out + n_out);
-        s_msg = (char *)(s_status + n_runs);
-        for (i = 0; i < n_runs; i++)
-            s_status[i] = -1;
-        while (next < n_runs) {
-            pid_t pid;
-            int wstatus = 0, done = 0, alive[2];
-            ctl->current = next;
-            ctl->started = now();
-            ctl->where[0] = ctl->where[1] = -1;
-            fflush(NULL);
-            /* The child holds the write end of `alive`: its end, however it comes, wakes
-               the parent's poll, which otherwise sleeps until the current run's deadline. */
-            if (pipe(alive) != 0) {
-                code = fail(m, FXM_USAGE, "pipe failed");
-                break;
-            }
-            pid = fork();
-            if (pid < 0) {
-                close(alive[0]);
-                close(alive[1]);
-                code = fail(m, FXM_USAGE, "fork failed");
-                break;
-            }
-            if (pid == 0) {                 /* the child: run, then leave without cleanup */
-                close(alive[0]);
-                /* the signal of a fault ends it at once (no host's handler, e.g. Python's
-                   faulthandler, in the copy of its process) */
-                signal(SIGSEGV, SIG_DFL);
-                signal(SIGBUS, SIG_DFL);
-                signal(SIGFPE, SIG_DFL);
-                signal(SIGILL, SIG_DFL);
-                signal(SIGABRT, SIG_DFL);
-                m->where = ctl->where;
-                for (i = next; i < n_runs; i++) {
-                    ctl->started = now();
-                    ctl->current = i;
-                    if (batch_run(m, &b, i, s_out, s_status, s_msg, message_size) != FXM_OK
-                        && s_status[i] == FXM_FMU)
-                        _exit(0);           /* its instances may be broken: a fresh child */
-                }
-                _exit(0);
-            }
-            close(alive[1]);
-            while (!done) {
-                pid_t w;
-                long cur = ctl->current;
-                struct pollfd end = {alive[0], POLLIN, 0};
-                /* at most 0.1 s: a grandchild an FMU forked may hold the pipe open too */
-                double left = limit > 0.0 ? ctl->started + limit - now() : 0.1;
-                poll(&end, 1, left <= 0.0 ? 0 : left >= 0.1 ? 100 : (int)(left * 1e3) + 1);
-                w = waitpid(pid, &wstatus, WNOHANG);
-                if (w == pid) {
-                    done = 1;
-                    if (cur < n_runs && s_status[cur] == -1) {   /* it died in run cur */
-                        char *msg = s_msg + (size_t)cur * message_size, place[300];
-                        where_text(m, ctl, place, sizeof place);
-                        s_status[cur] = FXM_CRASHED;
-                        if (WIFSIGNALED(wstatus))
-                            snprintf(msg, message_size, "the run's process was killed by "
-                                     "signal %d (%s)%s", WTERMSIG(wstatus),
-                                     strsignal(WTERMSIG(wstatus)), place);
-                        else
-                            snprintf(msg, message_size, "the run's process exited with "
-                                     "status %d%s", WEXITSTATUS(wstatus), place);
-                    }
-                    while (next < n_runs && s_status[next] != -1)
-                        next++;
-                } else if (w < 0) {
-                    code = fail(m, FXM_USAGE, "waitpid failed");
-                    next = n_runs;
-                    done = 1;
-                } else if (limit > 0.0 && now() - ctl->started > limit
-                           && ctl->current == cur && s_status[cur] == -1) {
-                    char place[300];
-                    kill(pid, SIGKILL);
-                    waitpid(pid, &wstatus, 0);
-                    where_text(m, ctl, place, sizeof place);
-                    s_status[cur] = FXM_TIMEOUT;
-                    snprintf(s_msg + (size_t)cur * message_size, message_size,
-                             "the run outlived its limit of %g s%s and was stopped", limit,
-                             place);
-                    while (next < n_runs && s_status[next] != -1)
-                        next++;
-                    done = 1;
-                }
-            }
-            close(alive[0]);
-        }
-        memcpy(out, s_out, n_out * sizeof(double));
-        memcpy(status, s_status, (size_t)n_runs * sizeof(int));
-        memcpy(messages, s_msg, (size_t)n_runs * message_size);
-        munmap(shared, size);
+    if (isolate > 0) {
+        int p = isolate < n_runs ? isolate : n_runs;
+        code = isolated(m, &b, p < FXM_MAX_PROCESSES ? p : FXM_MAX_PROCESSES, limit, out,
+                        status, messages, message_size);
         free(b.rows);
         free(b.work);
         return code;

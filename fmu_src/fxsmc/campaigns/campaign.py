@@ -19,6 +19,7 @@ fxsmc.fmi.systems: its name, or the path of the SSP it was read from), qualified
 (`arm.m2`), names joined by "+" that take the same value (`arm.q1_0+arm.q2_0`), and one
 set of metric columns per FixedTimeSMC instance plus their totals (fxsmc.campaigns.instances).
 """
+import contextlib
 import csv
 import hashlib
 import itertools
@@ -119,19 +120,28 @@ def parse_vary(text, system=None):
     return Vary(name, values=checked)
 
 
-def runs(varies, samples=1, seed=0):
-    """The campaign's runs, in a fixed order: [{name: value}]."""
+def iter_runs(varies, samples=1, seed=0):
+    """The campaign's runs, in a fixed order, one {name: value} at a time."""
     grid = [v for v in varies if v.values]
     dists = [v for v in varies if v.dist]
     rng = random.Random(seed)
-    out = []
     for combo in itertools.product(*[v.values for v in grid]) if grid else [()]:
         point = dict(zip([v.name for v in grid], combo))
         for _ in range(samples if dists else 1):
             row = dict(point)
             row.update({v.name: v.draw(rng) for v in dists})
-            out.append(row)
-    return out
+            yield row
+
+
+def runs(varies, samples=1, seed=0):
+    """The campaign's runs, in a fixed order: [{name: value}]."""
+    return list(iter_runs(varies, samples, seed))
+
+
+def count_runs(varies, samples=1):
+    """len(runs(varies, samples)), without making them."""
+    return math.prod(len(v.values) for v in varies if v.values) * (
+        samples if any(v.dist for v in varies) else 1)
 
 
 def run_key(index, varied):
@@ -213,9 +223,13 @@ def _failed_row(scenario, exc):
 
 
 class Table:
-    """DIR/runs.csv, appended row by row; knows which runs are done."""
+    """DIR/runs.csv, appended row by row; knows which runs were done before: `done`, the
+    keys of the rows in the file when resumed (with rows=True, each key's row as read
+    back; else None). The rows it adds are written, not kept: a campaign of 10^5 runs
+    does not hold them."""
 
-    def __init__(self, path, varied_names, resume, metric_columns=METRIC_COLUMNS):
+    def __init__(self, path, varied_names, resume, metric_columns=METRIC_COLUMNS,
+                 rows=False):
         self.path = path
         self.columns = ["run"] + list(varied_names) + metric_columns + ["status", "error"]
         self.done = {}
@@ -225,7 +239,7 @@ class Table:
                 if reader.fieldnames != self.columns:
                     raise SpecError(f"{path}: its columns are not this campaign's; "
                                     "use another --out or drop --resume")
-                self.done = {r["run"]: r for r in reader}
+                self.done = {r["run"]: r if rows else None for r in reader}
         elif os.path.exists(path):
             os.remove(path)
         new = not os.path.exists(path)
@@ -236,10 +250,11 @@ class Table:
             self.fh.flush()
 
     def add(self, key, varied, result):
+        """Write a run's row; returns it."""
         row = dict(varied, run=key, **result)
         self.writer.writerow({c: _cell(row.get(c, "")) for c in self.columns})
         self.fh.flush()
-        self.done[key] = row
+        return row
 
     def close(self):
         self.fh.close()
@@ -290,11 +305,12 @@ def batch_size(engine, n_runs, n_workers):
 
 
 def run_batch(scenario, fixed, batch, engine="inprocess", ssp=None, library=None,
-              limit=None):
+              limit=None, processes=1):
     """run_one for each (key, varied) of a batch, in one Dask task: [(key, varied, row)].
     An engine whose record computes metrics (the C master) runs the batch in one call
     (Engine.run_metrics_batch), each fault in its run: a run that crashes its process or
-    outlives `limit` s (None: the engine's own limit) is one failed row naming the fault."""
+    outlives `limit` s (None: the engine's own limit) is one failed row naming the fault;
+    `processes`: the runs it may run at once (the C master's child processes)."""
     record = engines.get(engine)
     if not record.metrics:
         return [(k, r, run_one(scenario, fixed, r, engine, ssp, library)) for k, r in batch]
@@ -305,7 +321,8 @@ def run_batch(scenario, fixed, batch, engine="inprocess", ssp=None, library=None
         except Exception as exc:
             rows[k] = _failed_row(scenario, exc)
     try:
-        results = record.run_metrics_batch([v for _, v in todo], limit=limit, ssp=ssp,
+        results = record.run_metrics_batch([v for _, v in todo], limit=limit,
+                                           processes=processes, ssp=ssp,
                                            library=library) if todo else []
     except Exception as exc:                     # the batch could not start: every run
         results = [exc] * len(todo)
@@ -335,27 +352,42 @@ def execute(out, scenario, varies, fixed=None, samples=1, seed=0, engine=None,
     log = log or (lambda s: print(s, file=sys.stderr, flush=True))
     fixed = dict(fixed or {})
     os.makedirs(out, exist_ok=True)
-    if plan is None:
-        plan = runs(varies, samples, seed)
+    if plan is None:            # made as the runs go: a sweep of 10^5 runs holds a few
+        n_plan, plan = count_runs(varies, samples), iter_runs(varies, samples, seed)
         names = list(dict.fromkeys(v.name for v in varies))
     else:
-        names = list(dict.fromkeys(k for r in plan for k in r))
+        n_plan, names = len(plan), list(dict.fromkeys(k for r in plan for k in r))
     table = Table(os.path.join(out, "runs.csv"), names, resume, metric_columns(scenario))
-    todo = [(run_key(i, r), r) for i, r in enumerate(plan)]
-    todo = [(k, r) for k, r in todo if k not in table.done]
+    todo = ((k, r) for k, r in ((run_key(i, r), r) for i, r in enumerate(plan))
+            if k not in table.done)
+    n_todo = max(0, n_plan - len(table.done))
     resources = prepare(engine, log) if ssp is None else (str(ssp), library_of(engine, log))
-    progress = Progress(len(todo), f"{label} ({engine} engine)")
+    progress = Progress(n_todo, f"{label} ({engine} engine)")
     try:
-        if todo:
-            with _client(scheduler, workers) as client:
-                for k, r, result in evaluate(client, scenario, fixed, todo, engine,
-                                             resources, label, log):
-                    table.add(k, r, result)
-                    progress.update(result["status"] != "ok")
+        with Runner(engine, resources, scheduler, workers, label, log) as runner:
+            for k, r, result in runner.evaluate(scenario, fixed, todo, total=n_todo):
+                table.add(k, r, result)
+                progress.update(result["status"] != "ok")
     finally:
         table.close()
-    with open(table.path, newline="") as fh:
-        return list(csv.DictReader(fh))
+    return RunsFile(table.path)
+
+
+class RunsFile:
+    """The rows of a campaign's runs.csv (dicts of text), read from the file each time
+    they are iterated: a summary goes over them without the campaign holding them all."""
+
+    def __init__(self, path):
+        self.path = path
+        with open(path, newline="") as fh:
+            self._len = max(0, sum(1 for _ in csv.reader(fh)) - 1)
+
+    def __len__(self):
+        return self._len
+
+    def __iter__(self):
+        with open(self.path, newline="") as fh:
+            yield from csv.DictReader(fh)
 
 
 def check_engine(engine):
@@ -380,20 +412,115 @@ def library_of(engine, log=None):
     return record.prepare_library(log).get("library") if record.prepare_library else None
 
 
-def evaluate(client, scenario, fixed, todo, engine, resources, label="runs", log=None):
-    """Run todo = [(key, varied)] on the Dask client in batches (batch_size); yields
-    (key, varied, row) as the batches complete. resources: prepare(engine)."""
+def evaluate(client, scenario, fixed, todo, engine, resources, label="runs", log=None,
+             total=None):
+    """Run todo = [(key, varied)] (or an iterator of `total` of them) on the Dask client in
+    batches (batch_size); yields (key, varied, row) as the batches complete. A few batches
+    per worker are in flight at a time, each released once its rows are out: the client and
+    the scheduler hold a few batches, not the campaign. resources: prepare(engine)."""
     log = log or (lambda s: print(s, file=sys.stderr, flush=True))
+    total = len(todo) if total is None else total
     n_workers = sum(client.nthreads().values()) or 1
-    size = batch_size(engine, len(todo), n_workers)
-    log(f"{label}: {len(todo)} runs on the {engine} engine, {n_workers} worker(s), "
+    size = batch_size(engine, total, n_workers)
+    log(f"{label}: {total} runs on the {engine} engine, {n_workers} worker(s), "
         f"{size} run(s) per task")
-    batches = [todo[i:i + size] for i in range(0, len(todo), size)]
-    futures = [client.submit(run_batch, scenario, fixed, b, engine, *resources,
+    batches = _chunks(todo, size)
+
+    def submit(b):
+        return client.submit(run_batch, scenario, fixed, b, engine, *resources,
                              key=f"{label}-{b[0][0]}-{len(b)}", pure=False, retries=2)
-               for b in batches]
-    for fut in _distributed().as_completed(futures):
-        yield from fut.result()
+    running = _distributed().as_completed(
+        [submit(b) for b in itertools.islice(batches, IN_FLIGHT * n_workers)])
+    for fut in running:
+        rows = fut.result()
+        fut.release()
+        for b in itertools.islice(batches, 1):
+            running.add(submit(b))
+        yield from rows
+
+
+IN_FLIGHT = 4           # batches per worker submitted ahead
+
+
+def _chunks(items, size):
+    """Lists of `size` items (the last shorter) of an iterable, one at a time."""
+    items = iter(items)
+    while True:
+        chunk = list(itertools.islice(items, size))
+        if not chunk:
+            return
+        yield chunk
+
+
+# A campaign whose engine keeps each run's faults in that run by itself (Engine.isolates)
+# starts in its own process. One whose batches also use every core (Engine.parallel: the C
+# master's child processes) stays there: a LocalCluster would run the same runs on the same
+# cores after its start. One that runs on one core here (the native engine) goes to Dask
+# for the rest once the time the other cores would save passes the cluster's start.
+CLUSTER_START = 3.0     # s: a LocalCluster of 2 workers starting on 2 cores (measured)
+FIRST_BATCH = 8         # runs of each of the first two batches here (the second timed)
+
+
+class Runner:
+    """Where a campaign's runs go: its own process while its engine isolates them and Dask
+    would not finish sooner (CLUSTER_START), else Dask (a LocalCluster of `workers`, or
+    `scheduler`; either given: Dask from the start); once on Dask, it stays there. A
+    context manager; `evaluate` as the module's evaluate, with `later`: the runs still to
+    come after these (a tune's next generations), counted in the decision."""
+
+    def __init__(self, engine, resources, scheduler=None, workers=None, label="runs",
+                 log=None):
+        self.engine, self.resources, self.label = engine, resources, label
+        self.scheduler, self.workers = scheduler, workers
+        self.log = log or (lambda s: print(s, file=sys.stderr, flush=True))
+        record = engines.get(engine)
+        self.local = scheduler is None and workers is None and record.isolates
+        self.cores = os.cpu_count() or 1        # a LocalCluster's workers by default
+        self.processes = self.cores if record.parallel else 1
+        self.seconds_per_run = None         # measured here, on self.processes cores
+        self.warm = False
+        self.client = None
+        self._stack = None
+
+    def __enter__(self):
+        self._stack = contextlib.ExitStack()
+        return self
+
+    def __exit__(self, *exc):
+        self._stack.close()
+
+    def evaluate(self, scenario, fixed, todo, later=0, total=None):
+        """(key, varied, row) of each run of todo = [(key, varied)] (or an iterator of
+        `total` of them), as they complete."""
+        left = len(todo) if total is None else total
+        todo = iter(todo)
+        while self.local and left:
+            cost = self.seconds_per_run         # None until a batch ran after the first
+            saved = 0.0 if cost is None else \
+                cost * (left + later) * (1.0 - self.processes / self.cores)
+            if saved > CLUSTER_START:
+                self.local = False
+                self.log(f"{self.label}: {left + later} runs of {1e3 * cost:.1f} ms here: on "
+                         f"Dask ({self.cores} workers) for the rest")
+                break
+            size = FIRST_BATCH if cost is None else engines.get(self.engine).batch
+            batch = list(itertools.islice(todo, size))
+            if not batch:
+                return
+            t0 = time.perf_counter()
+            rows = run_batch(scenario, fixed, batch, self.engine, *self.resources,
+                             processes=self.processes)
+            if self.warm:       # the first batch loads the FMUs: not timed
+                self.seconds_per_run = (time.perf_counter() - t0) / len(batch)
+            self.warm = True
+            left -= len(batch)
+            yield from rows
+        if left:
+            if self.client is None:
+                self.client = self._stack.enter_context(_client(self.scheduler,
+                                                                self.workers))
+            yield from evaluate(self.client, scenario, fixed, todo, self.engine,
+                                self.resources, self.label, self.log, total=left)
 
 
 def _distributed():

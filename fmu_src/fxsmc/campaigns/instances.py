@@ -56,35 +56,46 @@ def summary(out, rows, varies, title, engine, spec, seconds=None, band="0.001"):
     import os
     from collections import defaultdict
     from fxsmc.results import plots
-    ok = [r for r in rows if r["status"] == "ok"]
-    failed = [r for r in rows if r["status"] != "ok"]
-    lines = [f"# {title}\n", f"{len(rows)} runs: {len(ok)} ok, {len(failed)} failed; "
-             f"engine {engine}" + (f"; {len(rows) / seconds:.2f} runs/s ({seconds:.1f} s)"
+    numeric = [v for v in varies if v.values and all(isinstance(x, float) for x in v.values)]
+    x_var = max(numeric, key=lambda v: len(v.values)) if numeric else None
+    others = [v for v in varies if v is not x_var]
+    # one pass over the rows (a campaign.RunsFile: read from runs.csv), keeping per instance
+    # the settling and reach times it shows, not the rows
+    n_rows, n_ok, failed = 0, 0, []
+    latest = {c: 0.0 for c in spec.controllers}         # the largest settling time; NaN: never
+    by_instance = {c: defaultdict(dict) for c in spec.controllers}
+    for r in rows:
+        n_rows += 1
+        if r["status"] != "ok":
+            if len(failed) < 5:
+                failed.append(r)
+            continue
+        n_ok += 1
+        label = ", ".join(f"{v.name} = {r[v.name]}" for v in others) or "all"
+        for c in spec.controllers:
+            j = spec.instance_suffix(c)
+            t = _num(r[f"settling_{band}_{j}"])
+            latest[c] = t if math.isnan(t) or math.isnan(latest[c]) else max(latest[c], t)
+            if x_var is not None:
+                by_instance[c][label][_num(r[x_var.name])] = (t, _num(r[f"reach_time_S_{j}"]))
+    lines = [f"# {title}\n", f"{n_rows} runs: {n_ok} ok, {n_rows - n_ok} failed; "
+             f"engine {engine}" + (f"; {n_rows / seconds:.2f} runs/s ({seconds:.1f} s)"
                                    if seconds else "") + ".\n"]
-    for r in failed[:5]:
+    for r in failed:
         lines.append(f"- failed: {', '.join(f'{v.name} = {r[v.name]}' for v in varies)}: "
                      f"{r['error']}")
     if failed:
         lines.append("")
-    numeric = [v for v in varies if v.values and all(isinstance(x, float) for x in v.values)]
-    x_var = max(numeric, key=lambda v: len(v.values)) if numeric else None
-    others = [v for v in varies if v is not x_var]
     worst = {}
     plt = plots.pyplot("settling.png")
     fig, ax = plt.subplots(1, len(spec.controllers), figsize=(5.5 * len(spec.controllers), 4),
                            squeeze=False)
     for col, c in enumerate(spec.controllers):
         j, who = spec.instance_suffix(c), spec.instance_name(c)
-        key = f"settling_{band}_{j}"
-        times = [_num(r[key]) for r in ok]
-        worst[who] = None if any(math.isnan(t) for t in times) or failed else max(times,
-                                                                                 default=None)
+        worst[who] = None if math.isnan(latest[c]) or failed or not n_ok else latest[c]
         if x_var is None:
             continue
-        groups = defaultdict(dict)
-        for r in ok:
-            label = ", ".join(f"{v.name} = {r[v.name]}" for v in others) or "all"
-            groups[label][_num(r[x_var.name])] = (_num(r[key]), _num(r[f"reach_time_S_{j}"]))
+        groups = by_instance[c]
         lines.append(f"## {who}: settling time into |e1| <= {band} rad [s] against "
                      f"{x_var.name}\n")
         labels = sorted(groups)

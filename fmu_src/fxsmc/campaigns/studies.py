@@ -52,40 +52,59 @@ def _ok(rows):
     return [r for r in rows if r["status"] == "ok"]
 
 
+SUMMARY_METRICS = ("IAE", "ISE", "peak_u", "u_total_variation", "reach_time_S",
+                   "settling_0.02")
+DRAWN = ("IAE", "peak_u")           # against each numeric varied value, in metrics.png
+
+
 def summary(out, rows, varies, title="sweep", engine=None):
     """DIR/summary.md and DIR/metrics.png: counts, failures, metric ranges per value, and
-    the engine that ran the campaign."""
+    the engine that ran the campaign. One pass over `rows` (a campaign.RunsFile: read from
+    runs.csv), keeping only the floats it shows: a sweep of 10^5 runs is summarised in a
+    few MB."""
     plt = plots.pyplot("metrics.png")
-    ok = _ok(rows)
-    lines = [f"# {title}\n", f"{len(rows)} runs: {len(ok)} ok, {len(rows) - len(ok)} failed.\n"]
+    names = [v.name for v in varies]
+    n_rows, reasons = 0, defaultdict(int)
+    shown = {m: [] for m in SUMMARY_METRICS}
+    x_ok, x_bad = {n: [] for n in names}, {n: [] for n in names}
+    numeric = dict.fromkeys(names, True)
+    for r in rows:
+        n_rows += 1
+        ok = r["status"] == "ok"
+        if not ok:
+            reasons[r["error"].split(":")[0]] += 1
+        for n in names:
+            x = _num(r[n])
+            numeric[n] = numeric[n] and math.isfinite(x)
+            (x_ok if ok else x_bad)[n].append(x)
+        if ok:
+            for m in SUMMARY_METRICS:
+                shown[m].append(_num(r[m]))
+    n_ok = len(shown["IAE"])
+    lines = [f"# {title}\n", f"{n_rows} runs: {n_ok} ok, {n_rows - n_ok} failed.\n"]
     if engine:
         lines.append(f"Engine: {engine}.\n")
-    failed = [r for r in rows if r["status"] != "ok"]
-    if failed:
-        reasons = defaultdict(int)
-        for r in failed:
-            reasons[r["error"].split(":")[0]] += 1
+    if reasons:
         lines.append("Failures by reason: " + ", ".join(f"{k} {n}" for k, n in
                                                        sorted(reasons.items())) + "\n")
     lines.append("| metric | min | median | max |\n|---|---|---|---|")
-    for m in ("IAE", "ISE", "peak_u", "u_total_variation", "reach_time_S", "settling_0.02"):
-        xs = sorted(x for x in (_num(r[m]) for r in ok) if math.isfinite(x))
+    for m in SUMMARY_METRICS:
+        xs = sorted(x for x in shown[m] if math.isfinite(x))
         if xs:
             lines.append(f"| {m} | {xs[0]:.4g} | {xs[len(xs) // 2]:.4g} | {xs[-1]:.4g} |")
     lines.append("")
-    numeric = [v for v in varies if all(math.isfinite(_num(r[v.name])) for r in rows)]
+    numeric = [n for n in names if numeric[n]]
     if numeric:
         fig, ax = plt.subplots(len(numeric), 2, figsize=(9, 2.8 * len(numeric)),
                                squeeze=False)
-        for i, v in enumerate(numeric):
-            for j, m in enumerate(("IAE", "peak_u")):
-                xs = [_num(r[v.name]) for r in ok]
-                ax[i, j].plot(xs, [_num(r[m]) for r in ok], ".", ms=4)
-                bad = [_num(r[v.name]) for r in failed]
+        for i, n in enumerate(numeric):
+            for j, m in enumerate(DRAWN):
+                xs, bad = x_ok[n], x_bad[n]
+                ax[i, j].plot(xs, shown[m], ".", ms=4)
                 if bad:
                     ax[i, j].plot(bad, [0.0] * len(bad), "x", color="C3", label="failed")
                     ax[i, j].legend(fontsize=8)
-                ax[i, j].set_xlabel(v.name)
+                ax[i, j].set_xlabel(n)
                 ax[i, j].set_ylabel(m)
                 if all(x > 0 for x in xs + bad) and max(xs + bad) / max(min(xs + bad),
                                                                       1e-300) > 100:

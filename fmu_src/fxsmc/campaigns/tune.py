@@ -24,7 +24,6 @@ import csv
 import json
 import math
 import os
-from contextlib import ExitStack
 from dataclasses import asdict, dataclass, field
 
 from fxsmc import engines, extras, parameters
@@ -290,7 +289,7 @@ def search(problem, out, engine=None, ssp=None, workers=None, scheduler=None,
     if resume:
         _drop_cut_line(runs_path)
     columns = campaign.metric_columns(problem.scenario)
-    table = campaign.Table(runs_path, list(problem.ranges), resume, columns)
+    table = campaign.Table(runs_path, list(problem.ranges), resume, columns, rows=True)
     by_index = {int(k.split("-")[0]): k for k in table.done}
     resources = (str(ssp), campaign.library_of(engine, log)) if ssp and \
         engines.get(engine).runs_fmus \
@@ -301,8 +300,8 @@ def search(problem, out, engine=None, ssp=None, workers=None, scheduler=None,
     rows = {}
     index = 0
     try:
-        with ExitStack() as stack:
-            client = None
+        with campaign.Runner(engine, resources, scheduler, workers, label,
+                             log or (lambda s: None)) as runner:
             while index < problem.budget:
                 xs = es.ask()
                 batch = [(index + j, problem.point(x)) for j, x in
@@ -324,13 +323,11 @@ def search(problem, out, engine=None, ssp=None, workers=None, scheduler=None,
                     else:
                         todo.append((i, key, varied))
                 if todo:
-                    if client is None:
-                        client = stack.enter_context(campaign._client(scheduler, workers))
                     index_of = {key: i for i, key, _ in todo}
-                    for key, varied, result in campaign.evaluate(
-                            client, problem.scenario, problem.fixed,
-                            [(key, varied) for _, key, varied in todo], engine, resources,
-                            label, log or (lambda s: None)):
+                    for key, varied, result in runner.evaluate(
+                            problem.scenario, problem.fixed,
+                            [(key, varied) for _, key, varied in todo],
+                            later=problem.budget - index - len(batch)):
                         rows[index_of[key]] = _add(table, key, varied, result)
                         progress.update(result["status"] != "ok")
                 index += len(batch)
@@ -345,8 +342,7 @@ def search(problem, out, engine=None, ssp=None, workers=None, scheduler=None,
 
 
 def _add(table, key, varied, result):
-    table.add(key, varied, result)
-    return table.done[key]
+    return table.add(key, varied, result)
 
 
 def best(problem, rows):

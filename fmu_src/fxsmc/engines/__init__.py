@@ -21,6 +21,8 @@ stepping order, the FMUs chosen, progress, log); the library engines run the mod
 system's record names. A module is imported when its engine runs, so that listing the
 engines (the CLI's --help) imports none of them.
 """
+import os
+
 from fxsmc.engines.engine import Engine, EngineError
 
 
@@ -51,20 +53,23 @@ ENGINES = {e.name: e for e in (
     # A run costs ~0.1 s: a few per campaign task.
     Engine("inprocess", "the library's loop in Python, the reference", "", batch=4,
            library=True, prepare=lambda log: {}),
-    # A run costs ~2 ms, less than a Dask task: many per task.
+    # A run costs ~2 ms, less than a Dask task: many per task. It runs our own C only, no
+    # FMU: nothing to isolate (campaigns start in their own process, campaign.Runner).
     Engine("native", "the same loop in C, built if needed; the same trace bit for bit", "",
            batch=50, bench_runs=50, same_trace_as="inprocess", library=True, metrics=True,
-           takes_library=True, prepare=_built_library),
+           takes_library=True, prepare=_built_library, isolates=True),
     Engine("fmpy", "our fmpy master over the SSP's FMUs", "fxsmc.engines.fmpy_master",
            orders=("gauss-seidel", "jacobi"), fmi_versions=(2, 3), prepare=_built_ssp),
     # The fmpy master's loop in C over native FMUs (no pythonfmu component): a run of
-    # ~1 ms per 10^4 steps of three FMUs, instantiated once per process and reset.
+    # ~4 ms per 10^4 steps of three FMUs, instantiated once per process and reset. On POSIX
+    # its batches run in forked children, one per core, that a crash or a hang costs one run.
     Engine("cmaster", "our C master over the SSP's native FMUs; the fmpy master's trace "
            "bit for bit", "fxsmc.engines.cmaster", orders=("gauss-seidel", "jacobi"),
            fmi_versions=(2, 3), native_only=True, batch=50, bench_runs=50,
            same_trace_as="fmpy", takes_library=True, metrics=True,
            prepare=lambda log: {**_built_ssp(log), **_built_master(log)},
-           prepare_library=_built_master),
+           prepare_library=_built_master, isolates=os.name == "posix",
+           parallel=os.name == "posix"),
     # libcosim 0.10 runs FMI 2.0 only, and exchanges values after every FMU stepped.
     # It reads an FMU's outputs only right after its doStep (fxsmc.engines.libcosim).
     Engine("libcosim", "the Open Simulation Platform's libcosim over the SSP's FMUs",

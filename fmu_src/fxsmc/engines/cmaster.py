@@ -19,6 +19,7 @@ worker instantiates the FMUs once and resets them between its runs. A pythonfmu 
 """
 import atexit
 import ctypes
+import os
 import shutil
 import threading
 from pathlib import Path
@@ -30,7 +31,7 @@ from fxsmc.engines.engine import EngineError
 from fxsmc.engines.trace import BANDS, Diverged, FmuError, SimulationError, steps
 from fxsmc.fmi import systems
 
-API_VERSION = 4                     # master.c's FXM_API_VERSION
+API_VERSION = 5                     # master.c's FXM_API_VERSION
 OK, FMU, DIVERGED, USAGE, CRASHED, TIMEOUT = 0, 1, 2, 3, 4, 5
 # A campaign run's time limit (s) where none is given: far above any run of ours (a few ms
 # to a second), so that only a run that hangs reaches it.
@@ -62,11 +63,12 @@ class RunFault(SimulationError):
     limit: that run's failure, in a batch that went on (Plan.metrics_batch)."""
 
 
-def metrics_batch(values_list, system, request, limit=None):
+def metrics_batch(values_list, system, request, limit=None, processes=1):
     """The metrics of each run of `values_list` (as `metrics`), or the exception of a run
-    that failed, each fault kept in its run (Plan.metrics_batch)."""
+    that failed, each fault kept in its run, in `processes` child processes at once
+    (Plan.metrics_batch)."""
     return plan(system, request.order, request.wire_u_applied, request.library).metrics_batch(
-        values_list, RUN_LIMIT if limit is None else limit)
+        values_list, RUN_LIMIT if limit is None else limit, processes=processes)
 
 
 def metrics(values, system, request):
@@ -410,12 +412,14 @@ class Plan:
             return dict(result[None], d_error_rms=float(o[len(insts) * k]))
         return {self.spec.instance_name(c): x for c, x in result.items()}
 
-    def metrics_batch(self, values_list, limit=RUN_LIMIT, isolate=True):
+    def metrics_batch(self, values_list, limit=RUN_LIMIT, processes=1):
         """The metrics of each run of `values_list` ({instance: metrics} or one dict, as
         `metrics`), or the exception of a run that failed (FmuError, Diverged, RunFault),
         from one C call per group of runs of the same step and length (fxm_run_batch): where
-        the platform can (POSIX), the runs go in a child process of the worker, on its copy
-        of the instances, so that a run that crashes or outlives `limit` s fails alone."""
+        the platform can (POSIX), the runs go in `processes` child processes at once, each
+        on its copy of the instances, so that a run that crashes or outlives `limit` s fails
+        alone; processes 0: in this process (a crash is the process's)."""
+        isolate = processes if os.name == "posix" else 0
         out = [None] * len(values_list)
         groups = {}
         for i, v in enumerate(values_list):
@@ -458,7 +462,7 @@ class Plan:
                 (ctypes.c_double * max(1, len(sigma)))(*sigma), len(BANDS),
                 (ctypes.c_double * len(BANDS))(*BANDS),
                 cols.index("d") if single else -1, cols.index("d_hat") if single else -1,
-                (ctypes.c_double * runs)(*scale), float(limit or 0.0), int(isolate),
+                (ctypes.c_double * runs)(*scale), float(limit or 0.0), isolate,
                 res.ctypes.data_as(dp), status, messages, MESSAGE)
             self._check(lib, m, code)
         except BaseException:

@@ -109,6 +109,10 @@ class Engine:
     metrics: bool = False       # its module (a library engine: its system's loop) computes
                                 # a run's metrics where it runs (run_metrics): campaigns get
                                 # them with no trace handed to Python
+    isolates: bool = False      # its batches keep a run's crash or hang in that run by
+                                # themselves: a campaign may run them in its own process
+                                # (campaign.Runner) instead of Dask's workers
+    parallel: bool = False      # its batches run `processes` runs at once (on every core)
     target: bool = False        # runs the SSP's controller on a target, not its FMU: takes
                                 # --mcu and no --controller-fmu (fxsmc.engines.pil)
 
@@ -246,15 +250,18 @@ class Engine:
             return code.metrics(self.forced(values), library_path=request.library)
         return code.metrics(self.forced(values), request.system(), request)
 
-    def run_metrics_batch(self, values_list, limit=None, **options):
+    def run_metrics_batch(self, values_list, limit=None, processes=1, **options):
         """The metrics of each run of `values_list` (as run_metrics), or the exception of a
         run that failed, in one call of its module's metrics_batch; `limit`: a run's time
-        limit in s (None: the module's). The request is checked once, as run_metrics does."""
+        limit in s (None: the module's); `processes`: how many its module may run at once
+        (in child processes, where it isolates its runs). The request is checked once, as
+        run_metrics does."""
         request, code = self._metrics_request(values_list[0], options)
         forced = [self.forced(v) for v in values_list]
         if self.library:
-            return code.metrics_batch(forced, library_path=request.library, limit=limit)
-        return code.metrics_batch(forced, request.system(), request, limit)
+            return code.metrics_batch(forced, library_path=request.library, limit=limit,
+                                      processes=processes)
+        return code.metrics_batch(forced, request.system(), request, limit, processes)
 
     def _metrics_request(self, values, options):
         """The checked Request and the module that computes the metrics: the system's loop

@@ -213,10 +213,10 @@ def metrics(values, library_path=None):
             _BUFFERS.setdefault(shape, []).append((rows, work))
 
 
-def metrics_batch(values_list, library_path=None, limit=None):
+def metrics_batch(values_list, library_path=None, limit=None, processes=1):
     """`metrics` of each run (None: see `metrics`), or the exception of a run that failed
-    (its row). A run is ~2 ms of the loop's own C, no FMU: it runs in the worker's process
-    (`limit` unused)."""
+    (its row). A run is ~2 ms of the loop's own C, no FMU: it runs in the caller's process
+    (`limit` and `processes` unused)."""
     out = []
     for values in values_list:
         try:
