@@ -393,7 +393,7 @@ def _callbacks(app, dash):
                                  ssp=getattr(LOOP, "path", None))
         except (TuneError, ParameterError, ValueError, extras.MissingExtra) as exc:
             return no_update, True, f"tune: {exc}"
-        return key, False, "tune: starting Dask workers"
+        return key, False, "tune: starting"
 
     @app.callback(Output("tune-status", "children"), Output("tune-bar", "value"),
                   Output("tune-bar", "max"), Output("tune-poll", "disabled",

@@ -39,7 +39,7 @@ class Job:
                                              max_tv, guaranteed, budget, seed)
         self.engine, self.workers, self.ssp = engine, workers, ssp
         self.out = tempfile.mkdtemp(prefix="fxsmc-app-tune-")
-        self.done, self.error, self.best, self.log = False, "", None, "starting Dask workers"
+        self.done, self.error, self.best, self.log = False, "", None, "starting"
         self.finished_at = None
         self.thread = threading.Thread(target=self._run, daemon=True)
 

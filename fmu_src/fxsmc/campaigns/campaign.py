@@ -629,6 +629,22 @@ def scale_benchmark(n_runs=20, scenario="example1-case1", log=print, native_runs
             result[f"{engine}_of_compute_bound"] = len(runs_) / dt * alone[engine] / 2
             log(f"bench campaign: {engine}: {100 * result[f'{engine}_of_compute_bound']:.0f} % "
                 "of the compute bound")
+    for engine in (e for e in batched if engines.get(e).parallel):
+        # as a campaign runs it with no --workers: in this process, a child per core
+        with Runner(engine, resources[engine], label="bench", log=lambda s: None) as runner:
+            todo = [(str(i), r) for i, r in enumerate(native_plan)]
+            _ok([row for _, _, row in runner.evaluate(scenario, {}, todo[:2 * FIRST_BATCH])],
+                engine)                         # warm: the FMUs loaded, its cost measured
+            t0 = time.perf_counter()
+            rows = [row for _, _, row in runner.evaluate(scenario, {}, todo)]
+            dt = time.perf_counter() - t0
+        _ok(rows, engine)
+        key = f"{engine}_own_process_runs_per_s"
+        result[key] = len(todo) / dt
+        result[f"{engine}_own_process_of_compute_bound"] = result[key] * alone[engine] / 2
+        log(f"bench campaign: {engine} in the campaign's own process, a child per core: "
+            f"{result[key]:.2f} runs/s, {100 * result[key] * alone[engine] / 2:.0f} % of the "
+            "compute bound")
     one, two = result["inprocess_1_workers_runs_per_s"], result["inprocess_2_workers_runs_per_s"]
     result["scaling_2_over_1"] = two / one
     # what Dask adds to each run, against the same run in one plain process
