@@ -24,6 +24,7 @@
 #include "fmi2FunctionTypes.h"
 #include "fmi3FunctionTypes.h"
 #include "master.h"
+#include "shortest.h"
 
 #define FXM_API_VERSION 4
 #define FXM_DIVERGED_SIZE 1e12      /* fxsmc.engines.trace.DIVERGED */
@@ -720,13 +721,9 @@ long fxm_csv(const double *data, long n_rows, int n_cols, char *buf, size_t size
     for (i = 0; i < n_rows; i++)
         for (j = 0; j < n_cols; j++) {
             const double x = data[(size_t)i * (size_t)n_cols + (size_t)j];
-            int len;
             if (size - used < FXM_CSV_WIDTH)
                 return -1;
-            /* a NaN's sign bit would print "-nan": Python's "%.17g" says "nan" */
-            len = isnan(x) ? snprintf(buf + used, FXM_CSV_WIDTH, "nan")
-                           : snprintf(buf + used, FXM_CSV_WIDTH, "%.17g", x);
-            used += (size_t)len;
+            used += (size_t)fxm_shortest(x, buf + used);     /* repr(x)'s bytes */
             buf[used++] = j + 1 < n_cols ? ',' : '\n';
         }
     return (long)used;
