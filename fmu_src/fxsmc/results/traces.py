@@ -18,29 +18,32 @@ def _open(path, mode):
 
 def _savetxt(fh, trace, columns):
     data = np.column_stack([trace[c] for c in columns]).astype(float)
-    c_csv = _c_csv()
-    if c_csv is None:
-        # 17 significant digits: a float64 survives the round trip bit for bit.
-        np.savetxt(fh, data, delimiter=",", header=",".join(columns), comments="",
-                   fmt="%.17g")
-        return
     fh.write(",".join(columns) + "\n")
+    c_csv = _c_csv()
     for i in range(0, len(data), CSV_CHUNK):
-        fh.write(c_csv(data[i:i + CSV_CHUNK]))
+        chunk = data[i:i + CSV_CHUNK]
+        fh.write(c_csv(chunk) if c_csv is not None else _repr_rows(chunk))
+
+
+def _repr_rows(data):
+    """The rows of a 2-D array as CSV text, each value Python's repr (the shortest text that
+    reads back as the same float64, bit for bit): the bytes of the C formatter, which writes
+    the files where its library is built."""
+    return "".join(",".join(map(repr, row)) + "\n" for row in data.tolist())
 
 
 # Rows formatted per call of the C formatter: about 2 MB of text for 10 columns.
 CSV_CHUNK = 8192
 CSV_WIDTH = 25  # bytes that always hold a value and its separator (master.h's FXM_CSV_WIDTH)
-_C_CSV = []     # [the C formatter], or [None]: numpy.savetxt writes the files
+_C_CSV = []     # [the C formatter], or [None]: _repr_rows writes the files
 
 
 def _c_csv():
-    """The C master's fxm_csv (numpy.savetxt's "%.17g" bytes in about 60 % of its time) as a
-    function of a 2-D array to its CSV rows, where its library is built here (an installed
-    package's, or a checkout's up to date with its sources: none is built for a trace) and
-    writes numpy's bytes for a probe of awkward values; None otherwise (a C library whose
-    printf spells exponents in three digits, say)."""
+    """The C master's fxm_csv (repr's bytes, from its shortest-digits formatter shortest.c,
+    in about a tenth of repr's time) as a function of a 2-D array to its CSV rows, where its
+    library is built here (an installed package's, or a checkout's up to date with its
+    sources: none is built for a trace) and writes _repr_rows's bytes for a probe of awkward
+    values; None otherwise."""
     if not _C_CSV:
         from fxsmc.engines import cmaster
         lib = cmaster.library_if_built()
@@ -60,12 +63,10 @@ def _c_formatter(lib):
             raise RuntimeError("fxm_csv: the buffer is too small")
         return buf.raw[:n].decode("ascii")
 
-    probe = np.array([[0.1, -0.0, 1e-5, 5e-324, 2.0 / 3.0],
-                      [1.5e300, np.nan, np.inf, -np.inf, -np.nan],
-                      [123456789012345678.0, -1e-310, 1.0, 0.0, 1e22]])
-    text = io.StringIO()
-    np.savetxt(text, probe, delimiter=",", comments="", fmt="%.17g")
-    return rows if rows(probe) == text.getvalue() else None
+    probe = np.array([[0.1, -0.0, 1e-5, 5e-324, 2.0 / 3.0, 1e16],
+                      [1.5e300, np.nan, np.inf, -np.inf, -np.nan, 0.0001],
+                      [123456789012345678.0, -1e-310, 1.0, 0.0, 1e22, -2.2250738585072014e-308]])
+    return rows if rows(probe) == _repr_rows(probe) else None
 
 
 def write_csv(path, trace, columns):
