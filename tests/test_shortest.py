@@ -115,7 +115,8 @@ def test_a_wrong_text_is_caught(lib):
 def fallback_sources():
     """The master's sources, shortest.c told that the compiler has no unsigned __int128."""
     sources = master_library.LIBRARY.sources()
-    sources["shortest.c"] = "#define FXM_SHORTEST_NO_INT128\n" + sources["shortest.c"].read_text()
+    sources["shortest.c"] = ("#define FXM_SHORTEST_NO_INT128\n"
+                             + sources["shortest.c"].read_text())
     return sources
 
 

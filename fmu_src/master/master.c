@@ -713,6 +713,10 @@ double fxm_sum(const double *x, long n)
     return 0.0 + pairwise_sum(x, n, 1);
 }
 
+/* master.h's FXM_CSV_WIDTH (25, which fxsmc.results.traces sizes its buffers by) holds the
+   longest value and its separator: a compile-time check */
+typedef char fxm_csv_width_holds_a_value[FXM_CSV_WIDTH >= FXM_SHORTEST_MAX + 1 ? 1 : -1];
+
 long fxm_csv(const double *data, long n_rows, int n_cols, char *buf, size_t size)
 {
     size_t used = 0;

@@ -107,9 +107,10 @@ int fxm_run_batch(FxmMaster *m, int n_runs, const int *run_starts, const int *s_
 /* np.sum of n doubles, bit for bit (numpy's pairwise summation). */
 double fxm_sum(const double *x, long n);
 /* The rows of a C-order array of n_rows x n_cols doubles as CSV text into buf (size bytes):
-   each value "%.17g" (the round trip's 17 digits; NaN as "nan"), "," between values, "\n"
-   after each row, no terminating NUL. FXM_CSV_WIDTH bytes per value always suffice.
-   Returns the bytes written, or -1 when they do not fit. */
+   each value as Python's repr writes it (shortest.h: the fewest digits that read back as the
+   same double; "nan" for every NaN), "," between values, "\n" after each row, no
+   terminating NUL. FXM_CSV_WIDTH bytes per value always suffice (FXM_SHORTEST_MAX and the
+   separator). Returns the bytes written, or -1 when they do not fit. */
 #define FXM_CSV_WIDTH 25
 long fxm_csv(const double *data, long n_rows, int n_cols, char *buf, size_t size);
 

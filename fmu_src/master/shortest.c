@@ -83,8 +83,8 @@ static uint64_t round_to_odd(const uint64_t g[2], uint64_t cp)
     return ((hi_hi + (mid_lo < hi_lo)) << 1 | mid_lo >> 63) | ((mid_lo & LOW63) != 0);
 }
 
-/* The shortest decimal of the finite, nonzero double c 2^q: *digits 10^(return value), with
-   no trailing zeros in *digits. */
+/* The shortest decimal of the finite, nonzero double c 2^q: *digits 10^(return value)
+   (*digits < 10^17, maybe with trailing zeros: fxm_shortest drops them from the text). */
 static int shortest_decimal(uint64_t c, int q, uint64_t *digits)
 {
     /* 1 when R's ends are not in R (c odd: reading an end back rounds to the even
@@ -117,35 +117,13 @@ static int shortest_decimal(uint64_t c, int q, uint64_t *digits)
     if (upin != wpin) {                 /* (both cannot be: |R| < 10^(k+1)) */
         d = upin ? sp10 : tp10;
     } else {
+        /* s or t = s + 1: the one in R, or when both are, the closer to v (on a tie the
+           even); one of them is. As arithmetic rather than branches: which one it is for
+           a trace's values is a coin toss, a branch mispredicted half the time. */
         const uint64_t t = s + 1;
         const int uin = vbl + out <= s << 2, win = (t << 2) + out <= vbr;
-        if (uin != win) {
-            d = uin ? s : t;
-        } else {                        /* both in R: the closer to v, on a tie the even */
-            const int64_t cmp = (int64_t)(vb - (s << 2)) - 2;   /* 4 v - 2 (s + t) */
-            d = cmp < 0 || (cmp == 0 && (s & 1) == 0) ? s : t;
-        }
-    }
-    /* drop the trailing zeros: d < 10^17 has at most 16, and 16 + 8 + 4 + 2 + 1 > 16 */
-    if (d % 10000000000000000u == 0) {
-        d /= 10000000000000000u;
-        k += 16;
-    }
-    if (d % 100000000u == 0) {
-        d /= 100000000u;
-        k += 8;
-    }
-    if (d % 10000u == 0) {
-        d /= 10000u;
-        k += 4;
-    }
-    if (d % 100u == 0) {
-        d /= 100u;
-        k += 2;
-    }
-    if (d % 10u == 0) {
-        d /= 10u;
-        k += 1;
+        const int64_t cmp = (int64_t)(vb - (s << 2)) - 2;       /* 4 v - 2 (s + t) */
+        d = s + (uint64_t)((uin == 0) | (win & ((cmp > 0) | ((cmp == 0) & (int)(s & 1)))));
     }
     *digits = d;
     return k;
@@ -157,21 +135,50 @@ static const char PAIRS[] =
     "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
     "8081828384858687888990919293949596979899";
 
-/* The decimal digits of d into the end of buf[20]; returns how many. */
+/* The two digits of n < 100 at p */
+static void put_pair(char *p, unsigned n)
+{
+    memcpy(p, PAIRS + 2 * n, 2);
+}
+
+/* The 8 digits of n < 10^8 at p, leading zeros included: 32-bit halves, each in two pairs
+   (independent divisions, which the processor overlaps) */
+static void put_8(char *p, uint32_t n)
+{
+    const uint32_t high = n / 10000, low = n % 10000;
+    put_pair(p, high / 100);
+    put_pair(p + 2, high % 100);
+    put_pair(p + 4, low / 100);
+    put_pair(p + 6, low % 100);
+}
+
+/* The decimal digits of d < 10^17 into the end of buf[20]; returns how many. */
 static int digits_of(uint64_t d, char buf[20])
 {
     char *p = buf + 20;
-    while (d >= 100) {
-        const unsigned pair = (unsigned)(d % 100);
-        d /= 100;
-        p -= 2;
-        memcpy(p, PAIRS + 2 * pair, 2);
-    }
-    if (d >= 10) {
-        p -= 2;
-        memcpy(p, PAIRS + 2 * d, 2);
+    uint32_t high;
+    if (d >= 100000000u) {      /* the last 8 digits; the rest fits in 32 bits */
+        p -= 8;
+        put_8(p, (uint32_t)(d % 100000000u));
+        high = (uint32_t)(d / 100000000u);
+        if (high >= 100000000u) {
+            p -= 8;
+            put_8(p, high % 100000000u);
+            high /= 100000000u;
+        }
     } else {
-        *--p = (char)('0' + d);
+        high = (uint32_t)d;
+    }
+    while (high >= 100) {
+        p -= 2;
+        put_pair(p, high % 100);
+        high /= 100;
+    }
+    if (high >= 10) {
+        p -= 2;
+        put_pair(p, high);
+    } else {
+        *--p = (char)('0' + high);
     }
     return (int)(buf + 20 - p);
 }
@@ -203,6 +210,10 @@ int fxm_shortest(double x, char *out)
                     : shortest_decimal(fraction | C_MIN, biased - 1075, &d);
     n = digits_of(d, buf);
     dig = buf + 20 - n;
+    while (dig[n - 1] == '0') {         /* drop d's trailing zeros (d > 0: not all of them) */
+        n--;
+        e++;
+    }
     e += n - 1;                         /* x = d.ddd 10^e */
     if (e >= -4 && e < 16) {            /* repr's fixed notation */
         if (e >= n - 1) {               /* integral: the digits, zeros, ".0" */

@@ -17,7 +17,7 @@ from fractions import Fraction
 Q_MIN, Q_MAX = -1074, 971        # a double is c * 2^q, c < 2^53, for q in [Q_MIN, Q_MAX]
 SHIFT = 20                       # the logarithms below are floor(x * M / 2^SHIFT)
 LOG10_2 = 315653                 # floor(q log10 2)
-LOG10_3_4 = 130407               # floor(q log10 2 + log10(3/4)) = floor((q LOG10_2 - this) / 2^SHIFT)
+LOG10_3_4 = 130407               # floor(q log10 2 + log10(3/4)): (q LOG10_2 - this) >> SHIFT
 LOG2_10 = 3483294                # floor(e log2 10)
 
 

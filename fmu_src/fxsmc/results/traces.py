@@ -65,7 +65,8 @@ def _c_formatter(lib):
 
     probe = np.array([[0.1, -0.0, 1e-5, 5e-324, 2.0 / 3.0, 1e16],
                       [1.5e300, np.nan, np.inf, -np.inf, -np.nan, 0.0001],
-                      [123456789012345678.0, -1e-310, 1.0, 0.0, 1e22, -2.2250738585072014e-308]])
+                      [123456789012345678.0, -1e-310, 1.0, 0.0, 1e22,
+                       -2.2250738585072014e-308]])
     return rows if rows(probe) == _repr_rows(probe) else None
 
 
