@@ -56,12 +56,14 @@ def _c_formatter(lib):
 
     def rows(data):
         data = np.ascontiguousarray(data, dtype=float)
-        buf = ctypes.create_string_buffer(data.size * CSV_WIDTH + 1)
+        # not zeroed, and only the n bytes written copied out: at 0.04 us a value, the
+        # buffer's handling would otherwise cost as much as the formatting
+        buf = np.empty(data.size * CSV_WIDTH + 1, dtype=np.uint8)
         n = lib.fxm_csv(data.ctypes.data_as(ctypes.POINTER(ctypes.c_double)), data.shape[0],
-                        data.shape[1], buf, len(buf))
+                        data.shape[1], buf.ctypes.data_as(ctypes.c_char_p), buf.size)
         if n < 0:
             raise RuntimeError("fxm_csv: the buffer is too small")
-        return buf.raw[:n].decode("ascii")
+        return buf[:n].tobytes().decode("ascii")
 
     probe = np.array([[0.1, -0.0, 1e-5, 5e-324, 2.0 / 3.0, 1e16],
                       [1.5e300, np.nan, np.inf, -np.inf, -np.nan, 0.0001],
