@@ -75,7 +75,7 @@ def test_simulate_writes_trace_metrics_plot(tmp_path, capsys):
         header = fh.readline().strip()
         rows = fh.readlines()
     assert header == ",".join(COLUMNS)
-    assert len(rows) == 1001 and rows[0].startswith("0,-1,0,")
+    assert len(rows) == 1001 and rows[0].startswith("0.0,-1.0,0.0,")
     m = json.loads((out / "metrics.json").read_text())
     assert set(m) == {"IAE", "ISE", "peak_u", "u_total_variation", "settling_time",
                       "reach_time_S"}
