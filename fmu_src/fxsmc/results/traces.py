@@ -40,7 +40,7 @@ _C_CSV = []     # [the C formatter], or [None]: _repr_rows writes the files
 
 def _c_csv():
     """The C master's fxm_csv (repr's bytes, from its shortest-digits formatter shortest.c,
-    in about a tenth of repr's time) as a function of a 2-D array to its CSV rows, where its
+    in a twentieth of repr's time) as a function of a 2-D array to its CSV rows, where its
     library is built here (an installed package's, or a checkout's up to date with its
     sources: none is built for a trace) and writes _repr_rows's bytes for a probe of awkward
     values; None otherwise."""
