@@ -24,6 +24,7 @@
 #include "fmi2FunctionTypes.h"
 #include "fmi3FunctionTypes.h"
 #include "master.h"
+#include "shortest.h"
 
 #define FXM_API_VERSION 5
 #define FXM_DIVERGED_SIZE 1e12      /* fxsmc.engines.trace.DIVERGED */
@@ -712,6 +713,10 @@ double fxm_sum(const double *x, long n)
     return 0.0 + pairwise_sum(x, n, 1);
 }
 
+/* master.h's FXM_CSV_WIDTH (25, which fxsmc.results.traces sizes its buffers by) holds the
+   longest value and its separator: a compile-time check */
+typedef char fxm_csv_width_holds_a_value[FXM_CSV_WIDTH >= FXM_SHORTEST_MAX + 1 ? 1 : -1];
+
 long fxm_csv(const double *data, long n_rows, int n_cols, char *buf, size_t size)
 {
     size_t used = 0;
@@ -720,13 +725,9 @@ long fxm_csv(const double *data, long n_rows, int n_cols, char *buf, size_t size
     for (i = 0; i < n_rows; i++)
         for (j = 0; j < n_cols; j++) {
             const double x = data[(size_t)i * (size_t)n_cols + (size_t)j];
-            int len;
             if (size - used < FXM_CSV_WIDTH)
                 return -1;
-            /* a NaN's sign bit would print "-nan": Python's "%.17g" says "nan" */
-            len = isnan(x) ? snprintf(buf + used, FXM_CSV_WIDTH, "nan")
-                           : snprintf(buf + used, FXM_CSV_WIDTH, "%.17g", x);
-            used += (size_t)len;
+            used += (size_t)fxm_shortest(x, buf + used);     /* repr(x)'s bytes */
             buf[used++] = j + 1 < n_cols ? ',' : '\n';
         }
     return (long)used;
