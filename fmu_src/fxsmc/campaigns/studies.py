@@ -13,7 +13,10 @@ noise        measurement noise on q and q' x observer design (the paper's (3.21)
 """
 import math
 import os
+from array import array
 from collections import defaultdict
+
+import numpy as np
 
 from fxsmc import scenarios
 from fxsmc.campaigns import campaign
@@ -65,8 +68,9 @@ def summary(out, rows, varies, title="sweep", engine=None):
     plt = plots.pyplot("metrics.png")
     names = [v.name for v in varies]
     n_rows, reasons = 0, defaultdict(int)
-    shown = {m: [] for m in SUMMARY_METRICS}
-    x_ok, x_bad = {n: [] for n in names}, {n: [] for n in names}
+    # doubles, 8 bytes a value (a list holds a 32-byte float object each)
+    shown = {m: array("d") for m in SUMMARY_METRICS}
+    x_ok, x_bad = {n: array("d") for n in names}, {n: array("d") for n in names}
     numeric = dict.fromkeys(names, True)
     for r in rows:
         n_rows += 1
@@ -89,11 +93,12 @@ def summary(out, rows, varies, title="sweep", engine=None):
                                                        sorted(reasons.items())) + "\n")
     lines.append("| metric | min | median | max |\n|---|---|---|---|")
     for m in SUMMARY_METRICS:
-        xs = sorted(x for x in shown[m] if math.isfinite(x))
-        if xs:
+        xs = np.sort(np.frombuffer(shown[m]))
+        xs = xs[np.isfinite(xs)]
+        if len(xs):
             lines.append(f"| {m} | {xs[0]:.4g} | {xs[len(xs) // 2]:.4g} | {xs[-1]:.4g} |")
     lines.append("")
-    numeric = [n for n in names if numeric[n]]
+    numeric = [n for n in names if numeric[n]] if n_rows else []
     if numeric:
         fig, ax = plt.subplots(len(numeric), 2, figsize=(9, 2.8 * len(numeric)),
                                squeeze=False)
@@ -106,8 +111,8 @@ def summary(out, rows, varies, title="sweep", engine=None):
                     ax[i, j].legend(fontsize=8)
                 ax[i, j].set_xlabel(n)
                 ax[i, j].set_ylabel(m)
-                if all(x > 0 for x in xs + bad) and max(xs + bad) / max(min(xs + bad),
-                                                                      1e-300) > 100:
+                both = np.frombuffer(xs + bad)
+                if np.all(both > 0) and both.max() / max(both.min(), 1e-300) > 100:
                     ax[i, j].set_xscale("log")
                 ax[i, j].grid(True, alpha=0.3)
         plots.save(fig, os.path.join(out, "metrics.png"), dpi=100)
