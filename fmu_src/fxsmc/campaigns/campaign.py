@@ -1,4 +1,6 @@
-"""Campaigns: many closed-loop runs over varied parameters, on Dask.
+"""Campaigns: many closed-loop runs over varied parameters, on Dask or, where the engine
+keeps each run's faults in that run by itself (the C master, the native engine), in the
+command's own process (Runner).
 
 A campaign is a scenario, a list of `--vary NAME=SPEC` and fixed `--set` values. Grid specs
 (lists, lin/log ranges) multiply; distribution specs draw `samples` joint Monte Carlo
@@ -341,12 +343,13 @@ def run_batch(scenario, fixed, batch, engine="inprocess", ssp=None, library=None
 def execute(out, scenario, varies, fixed=None, samples=1, seed=0, engine=None,
             scheduler=None, workers=None, resume=False, label="sweep", log=None, plan=None,
             ssp=None):
-    """Run a campaign on Dask (a LocalCluster, or `scheduler`); returns the rows of
-    runs.csv. Runs already in runs.csv are skipped with resume=True. engine None: the
-    default_engine(). `plan`: the runs ([{name: value}]) when they are not the product of
-    `varies` (e.g. paired values). `ssp`: the FMU engines' SSP (default: the packaged
-    ClosedLoop.ssp). Runs go to the workers in batches (batch_size); each row is still
-    written as its batch arrives, and a failed run is still its own failed row."""
+    """Run a campaign (Runner: in this process, or on Dask: a LocalCluster, or
+    `scheduler`); returns the rows of runs.csv (a RunsFile). Runs already in runs.csv are
+    skipped with resume=True. engine None: the default_engine(). `plan`: the runs
+    ([{name: value}]) when they are not the product of `varies` (e.g. paired values).
+    `ssp`: the FMU engines' SSP (default: the packaged ClosedLoop.ssp). Runs go in batches
+    (batch_size); each row is still written as its batch arrives, and a failed run is
+    still its own failed row."""
     engine = engine or default_engine()
     check_engine(engine)
     log = log or (lambda s: print(s, file=sys.stderr, flush=True))
@@ -639,12 +642,12 @@ def scale_benchmark(n_runs=20, scenario="example1-case1", log=print, native_runs
             rows = [row for _, _, row in runner.evaluate(scenario, {}, todo)]
             dt = time.perf_counter() - t0
         _ok(rows, engine)
-        key = f"{engine}_own_process_runs_per_s"
+        key, share = f"{engine}_own_process_runs_per_s", f"{engine}_own_process_of_compute_bound"
         result[key] = len(todo) / dt
-        result[f"{engine}_own_process_of_compute_bound"] = result[key] * alone[engine] / 2
-        log(f"bench campaign: {engine} in the campaign's own process, a child per core: "
-            f"{result[key]:.2f} runs/s, {100 * result[key] * alone[engine] / 2:.0f} % of the "
-            "compute bound")
+        result[share] = result[key] * alone[engine] / runner.processes   # its cores' bound
+        log(f"bench campaign: {engine} in the campaign's own process, {runner.processes} "
+            f"children: {result[key]:.2f} runs/s, {100 * result[share]:.0f} % of the compute "
+            "bound")
     one, two = result["inprocess_1_workers_runs_per_s"], result["inprocess_2_workers_runs_per_s"]
     result["scaling_2_over_1"] = two / one
     # what Dask adds to each run, against the same run in one plain process
