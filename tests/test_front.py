@@ -37,7 +37,8 @@ def test_quick_front_has_every_law_noise_and_limit(quick):
             continue
         assert 0 < r["IAE"] < 10 and r["peak_u"] <= r["max_peak_u"]
         assert r["max_tv"] is None or r["TV"] <= r["max_tv"]
-        assert set(r["settings"]) == set(tune.LAW_RANGES[r["law"]])
+        observer = {v.partition("=")[0] for v in front.OBSERVER_BOX[r["noise"]]}
+        assert set(r["settings"]) == set(tune.LAW_RANGES[r["law"]]) | observer
     assert sum(int(r["feasible"]) > 0 for r in rows) >= 30
 
 
@@ -45,14 +46,43 @@ def test_a_best_setting_is_reproduced_by_its_own_run(quick):
     rows = front.read_csv(quick / "front.csv")
     r = next(r for r in rows if r["law"] == "super-twisting" and r["noise"] == "noisy"
              and r["settings"])
+    assert {"alpha", "observer_L"} <= set(r["settings"])     # its own observer
     v = scenarios.values(front.SCENARIO, stop=front.QUICK["stop"], controller=r["law"],
-                         **front.noise_values(), **r["settings"])
+                         **dict(front.noise_values(), **r["settings"]))
     m = metrics.compute(engines.run(v, "inprocess"), v["sigma"])
     assert (m["IAE"], m["peak_u"], m["u_total_variation"]) == (r["IAE"], r["peak_u"], r["TV"])
-    # negative control: without the noise it is another run
+    # negative controls: without the noise it is another run, and so it is with the noisy
+    # scenario's observer in place of the tuned one
     clean = scenarios.values(front.SCENARIO, stop=front.QUICK["stop"], controller=r["law"],
                              **r["settings"])
     assert metrics.compute(engines.run(clean, "inprocess"), v["sigma"])["IAE"] != r["IAE"]
+    gains = {k: x for k, x in r["settings"].items() if k not in ("alpha", "observer_L")}
+    stock = scenarios.values(front.SCENARIO, stop=front.QUICK["stop"], controller=r["law"],
+                             **front.noise_values(), **gains)
+    assert metrics.compute(engines.run(stock, "inprocess"), v["sigma"])["IAE"] != r["IAE"]
+
+
+@pytest.mark.parametrize("law", front.LAWS)
+def test_the_observer_box_has_no_dead_dimension(law):
+    """Every law takes d_hat: its u changes with the searched alpha (and observer_L with
+    noise); beta, not searched, changes IAE and TV(u) by rounding errors only (E_tilde
+    stays 0, front.OBSERVER_BOX)."""
+    def run(noise, **kw):
+        extra = front.noise_values() if noise == "noisy" else {}
+        v = scenarios.values(front.SCENARIO, stop=3.0, controller=law, **dict(extra, **kw))
+        trace = engines.run(v, campaign.default_engine())
+        return trace["u"], metrics.compute(trace, v["sigma"])
+    for noise, box in front.OBSERVER_BOX.items():
+        u0, m0 = run(noise)
+        for name, (lo, hi) in (tune.parse_range(b) for b in box):
+            assert lo < scenarios.values(front.NOISY)[name] < hi     # today's value inside
+            assert list(run(noise, **{name: 2 * lo})[0]) != list(u0), (noise, name)
+        for beta in (0.1, 1000.0):
+            _, m = run(noise, beta=beta, alpha=37.0)
+            _, ref = run(noise, alpha=37.0)
+            for k in ("IAE", "u_total_variation", "peak_u"):
+                assert m[k] == pytest.approx(ref[k], rel=1e-6), (noise, beta, k)
+    assert "beta" not in str(front.OBSERVER_BOX)
 
 
 def test_quick_front_writes_figures_report_and_sets(quick):

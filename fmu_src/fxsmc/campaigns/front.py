@@ -5,9 +5,12 @@ For each law of LAWS, each noise level of NOISE and each pair (U, X) of limits o
 law's own search box of its registry entry, fxsmc.parameters.LAWS) for the lowest IAE with
 peak |u| <= U and TV(u) <= X on Example 1, case 1. The front at (U, X) is the lowest IAE of
 every setting any of the law's tunes at that noise level evaluated inside both limits (all
-run the same loop), so a looser limit never shows a worse IAE than a tighter one. Noise-free: the scenario's observer
-(the paper's (3.21)); noisy: the noisy scenario's noise and its observer (Levant's
-differentiator, observer_L = 10, the noise study's recommendation), the same for every law.
+run the same loop), so a looser limit never shows a worse IAE than a tighter one. Each tune
+searches the observer's gains too (OBSERVER_BOX), so each law gets the observer that suits
+it: noise-free the paper's observer ((3.21)'s backward difference) with its alpha searched;
+noisy the noisy scenario's noise and its observer (Levant's differentiator), alpha and
+observer_L searched from the noisy scenario's (alpha = 10, observer_L = 10, the noise
+study's recommendation).
 Each tune is a folder DIR/<noise>/<law>/u<U>-tv<X>/ (runs.csv, tune.json), so the study
 resumes like a tune. Written:
 
@@ -42,6 +45,30 @@ PAPER_PEAK = 138.56607152980953          # the paper's gains' peak |u| and TV(u)
 PAPER_TV = 166.69222662740296
 PEAK_LIMITS = (50.0, 100.0, PAPER_PEAK, 250.0)
 TV_LIMITS = (PAPER_TV, 1000.0, 5000.0, None)
+# The observer's gains every law's tunes search besides the law's own box (log space, as
+# `fxsmc tune --vary`). Every law takes d_hat (u = (1/b)[-f - d_hat + ...], the
+# super-twisting laws included: fxsmc.paper.controllers), so every law's box has them.
+#   alpha in [0.1, 1000] 1/s: holds the paper's 10 in the middle of its log range; the top
+#     is 1/h: the sampled (3.19) gives E_k = E_(k-1) + h(d - alpha E_(k-1)), deadbeat at
+#     alpha h = 1, oscillating beyond and unstable past 2/h. Noise-free alpha moves IAE
+#     little (its O(alpha h) sampling error) but TV(u) (the super-twisting law's 1298 at 10,
+#     1167 at 37); with noise alpha*E carries the velocity noise into d_hat and u
+#     (alpha = 1: the proposed law's TV(u) 1845 against 3801 at 10), the trade the noisy
+#     TV limits need.
+#   observer_L in [0.1, 1000] rad/s3 (noisy only; noise-free (3.21)'s backward difference is
+#     exact and any differentiator only delays E': the noise study's L = 10 costs +3.5 % IAE
+#     there): holds the noise study's whole grid (10 ... 1000, its best L = 10 and 30) and two
+#     decades below it, where z1's chatter lambda0 L h and its noise are smaller (the TV side
+#     that study's grid did not reach); the centre of the log range is the recommended 10.
+#   beta (and observer_sigma, observer_k3) are not searched: with xi(0) = x2(0) and
+#     E_hat(0) = 0, E_tilde starts at 0 and (3.22) keeps it there (E_hat gains E's exact
+#     increment), so beta*Phi(E_tilde) acts on rounding errors only: IAE and TV(u) equal to
+#     6 digits for beta from 0.1 to 1000 (tests/test_front.py), a dead dimension.
+OBSERVER_BOX = {"clean": ("alpha=0.1:1000",),
+                "noisy": ("alpha=0.1:1000", "observer_L=0.1:1000")}
+# 400 evaluations per tune as before: the box grows by 1 (clean) or 2 (noisy) dimensions,
+# to 4-7 (CMA-ES's population 8-9: 44-50 generations), and each front cell pools the best
+# of its law's 16 tunes (6400 evaluations per law and noise level).
 BUDGET = 400
 PARALLEL = 3                 # tunes at a time: one tune's CMA-ES step leaves workers idle
 SEED = 1
@@ -79,15 +106,17 @@ def problems(size):
     """[(noise, law, peak, tv, Problem)] of the study, in the order they run."""
     out = []
     for noise in NOISE:
-        fixed = noise_values() if noise == "noisy" else {}
-        if size["stop"] is not None:
-            fixed["stop"] = size["stop"]
+        # the noisy scenario's noise and observer under the tune's values: its observer_L
+        # is the search's start (searched, so not fixed)
+        base = noise_values() if noise == "noisy" else {}
+        fixed = {} if size["stop"] is None else {"stop": size["stop"]}
         for law in LAWS:
             for peak in size["peaks"]:
                 for tv in size["tvs"]:
                     problem = tune.make_problem(
                         SCENARIO, fixed=dict(fixed, controller=law), objective="IAE",
-                        max_peak_u=peak, max_tv=tv, budget=size["budget"], seed=SEED)
+                        max_peak_u=peak, max_tv=tv, budget=size["budget"], seed=SEED,
+                        base=base, also=OBSERVER_BOX[noise])
                     out.append((noise, law, peak, tv, problem))
     return out
 
@@ -199,7 +228,8 @@ def front_sets(results, size):
                 r["max_peak_u"] == p and r["max_tv"] == x for p, x in SET_LIMITS):
             continue
         overrides = dict(scenarios.overrides(SCENARIO), **{
-            k: v for k, v in r["fixed"].items() if k != "stop"}, **r["settings"])
+            k: v for k, v in r["fixed"].items() if k != "stop"})
+        overrides.update(r["settings"])         # the searched observer's over the start's
         text = (f"fxsmc study front's best {r['law']} setting, {r['noise']}, peak |u| <= "
                 f"{limit_text(r['max_peak_u'])}, TV(u) <= {limit_text(r['max_tv'])}: IAE "
                 f"{r['IAE']:.4f}, peak |u| {r['peak_u']:.1f}, TV(u) {r['TV']:.1f}")

@@ -148,10 +148,12 @@ def parse_range(text, system=None):
 
 
 def make_problem(scenario, varies=(), fixed=None, objective="IAE", max_peak_u=None,
-                 max_tv=None, guaranteed=False, budget=100, seed=0, base=None):
+                 max_tv=None, guaranteed=False, budget=100, seed=0, base=None, also=()):
     """A checked Problem; TuneError (or ParameterError) on bad input. fixed: the user's
     --set (a default gain set there is not searched); base: values under them (an SSV's),
-    the searched gains' start among them."""
+    the searched gains' start among them; also: NAME=LO:HI ranges searched besides the
+    box (the law's default box, or varies'), e.g. the observer's gains, checked as --vary's
+    (fxsmc.campaigns.front)."""
     fixed = dict(fixed or {})
     if budget < 1:
         raise TuneError(f"--budget {budget}: must be >= 1")
@@ -176,6 +178,11 @@ def make_problem(scenario, varies=(), fixed=None, objective="IAE", max_peak_u=No
             raise TuneError(f"the loop runs {' and '.join(laws)}'s law, which has no default "
                             "search box of one law: give --vary for its gains")
         ranges = {n: r for n, r in boxes[0].items() if n not in fixed}
+    if also:
+        extra = dict(parse_range(v, system) for v in also)
+        if len(extra) < len(also) or set(extra) & set(ranges):
+            raise TuneError("--vary: a name is given twice")
+        ranges = dict(ranges, **extra)
     both = sorted(set(ranges) & set(fixed))
     if both:
         raise TuneError(f"{both[0]}: both --set and --vary")
