@@ -1,4 +1,4 @@
-"""The package's floors (README, layout): cli and fmus over app over campaigns over results over
+"""The package's floors (README, layout): __main__ (python -m fxsmc) over cli and fmus over app over campaigns over results over
 engines over fmi over models over arm over paper, all over the base modules (parameters, scenarios,
 resources, extras, and the package's __version__). Nothing lower imports anything higher, not even lazily inside a
 function, so each floor can be read, tested and changed without the ones above it."""
@@ -9,7 +9,7 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "fmu_src" / "fxsmc"
 FLOORS = ("paper", "arm", "models", "fmi", "engines", "results", "campaigns", "app", "cli",
-          "fmus")
+          "fmus", "__main__")
 BASE = ("__init__", "parameters", "scenarios", "resources", "extras")
 # "from fxsmc.results.metrics import X" is an import from floor results too
 IMPORT = re.compile(r"^\s*from fxsmc(?:\.(\w+))?(?:\.\w+)* import (\w+)", re.M)
