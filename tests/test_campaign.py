@@ -161,3 +161,27 @@ def test_an_existing_scheduler_by_address(tmp_path):
         rows = campaign.execute(tmp_path, "example1-case1", [campaign.parse_vary("q0=-1,1")],
                                 {"stop": 0.2}, scheduler=cluster.scheduler_address)
     assert [r["status"] for r in rows] == ["ok", "ok"]
+
+
+def test_the_systems_summary_says_a_run_never_settled_whatever_runs_come_after(tmp_path):
+    """instances.summary reads its rows in one pass: joint 1 never settled in the second of
+    three runs (an empty cell), joint 2 settled in all; the largest settling time is None
+    for joint 1 and the largest of the three for joint 2 (negative control: without the
+    empty cell, joint 1's is the largest of its times)."""
+    from fxsmc.campaigns import instances
+    from fxsmc.fmi import systems
+    spec = systems.BY_NAME["TwoLinkArm"]
+    vary = campaign.parse_vary("arm.q1_0=-1,-2,-3", spec)
+
+    def rows(never):
+        for i, (t1, t2) in enumerate(((0.5, 0.7), (None if never else 0.9, 0.6), (0.4, 0.8))):
+            yield {"arm.q1_0": str(-1.0 - i), "status": "ok", "error": "",
+                   "settling_0.001_1": "" if t1 is None else repr(t1),
+                   "settling_0.001_2": repr(t2), "reach_time_S_1": "0.1",
+                   "reach_time_S_2": "0.1"}
+    worst = instances.summary(str(tmp_path), rows(True), [vary], "t", "cmaster", spec)
+    assert worst == {"joint1": None, "joint2": 0.8}
+    text = (tmp_path / "summary.md").read_text()
+    assert "| -2 | never |" in text and "joint1: some run never settled, joint2: 0.800 s" in text
+    assert instances.summary(str(tmp_path), rows(False), [vary], "t", "cmaster", spec) == {
+        "joint1": 0.9, "joint2": 0.8}

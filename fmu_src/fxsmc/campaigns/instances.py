@@ -75,7 +75,8 @@ def summary(out, rows, varies, title, engine, spec, seconds=None, band="0.001"):
         for c in spec.controllers:
             j = spec.instance_suffix(c)
             t = _num(r[f"settling_{band}_{j}"])
-            latest[c] = t if math.isnan(t) or math.isnan(latest[c]) else max(latest[c], t)
+            latest[c] = math.nan if math.isnan(t) or math.isnan(latest[c]) else max(latest[c],
+                                                                                  t)
             if x_var is not None:
                 by_instance[c][label][_num(r[x_var.name])] = (t, _num(r[f"reach_time_S_{j}"]))
     lines = [f"# {title}\n", f"{n_rows} runs: {n_ok} ok, {n_rows - n_ok} failed; "
