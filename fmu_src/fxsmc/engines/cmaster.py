@@ -18,6 +18,7 @@ worker instantiates the FMUs once and resets them between its runs. A pythonfmu 
 (it needs Python in the host) is refused in one line naming it, before anything loads.
 """
 import atexit
+import contextlib
 import ctypes
 import os
 import shutil
@@ -190,6 +191,32 @@ def _extracted(fmu):
     return _EXTRACTED[key]
 
 
+class TraceBuffers:
+    """Idle trace buffers of runs whose metrics are computed in C (Plan.metrics, the native
+    engine's metrics): (rows, work), by shape, reused run after run. A new (steps + 1) x
+    columns buffer per run (1.6 MB for 10^4 steps) is an mmap and its page faults in a Dask
+    worker, whose glibc has a fixed trim threshold (MALLOC_TRIM_THRESHOLD_): a third more
+    time per run there (measured, docs/c-master.md)."""
+
+    def __init__(self):
+        self._idle = {}
+
+    @contextlib.contextmanager
+    def take(self, shape):
+        """(rows of `shape`, work of shape[0] doubles) for one run, back to the idle ones
+        after it."""
+        with _LOCK:
+            idle = self._idle.get(shape)
+            buf = idle.pop() if idle else None
+        if buf is None:
+            buf = (np.empty(shape), np.empty(shape[0]))
+        try:
+            yield buf
+        finally:
+            with _LOCK:
+                self._idle.setdefault(shape, []).append(buf)
+
+
 def metrics_of(rows, instances, sigma, rms=None, work=None):
     """fxsmc.results.metrics.compute's metrics, bit for bit, computed in C (fxm_metrics;
     numpy's pairwise sums) on a trace buffer `rows` (C order: time, then the columns): one
@@ -317,7 +344,7 @@ class Plan:
         self.watch = [cols.index(c) for c in spec.watch if c in cols]
         self.columns = spec.columns
         self.masters = []           # idle masters of this plan (one per concurrent run)
-        self.buffers = []           # idle trace buffers of Plan.metrics
+        self.buffers = TraceBuffers()   # Plan.metrics's
 
     def _new_master(self, lib):
         m = lib.fxm_new(len(self.units))
@@ -380,14 +407,7 @@ class Plan:
         """The metrics of one run of `values`, computed in C (metrics_of): {instance name:
         metrics} in a system of several components, else one metrics dict with
         d_error_rms."""
-        n = steps(values)
-        shape = (n + 1, len(self.columns))
-        with _LOCK:
-            buf = self.buffers.pop() if self.buffers else None
-        if buf is None or buf[0].shape != shape:
-            buf = (np.empty(shape), np.empty(n + 1))
-        rows, work = buf
-        try:
+        with self.buffers.take((steps(values) + 1, len(self.columns))) as (rows, work):
             self.run(values, rows)
             insts, spec = self._instances(), self.spec
             sigma = [values["sigma"] if c is None else systems.value(values, c, "sigma")
@@ -399,9 +419,6 @@ class Plan:
             if not spec.per_component:
                 return result[0]
             return {spec.instance_name(c): x for (c, _), x in zip(insts, result)}
-        finally:
-            with _LOCK:
-                self.buffers.append(buf)
 
     def _decode(self, values, o, insts):
         """The metrics of one run from its slice of fxm_run_batch's output `o`: {instance

@@ -11,11 +11,11 @@ the FMUs number their items (Integer 1..N).
 """
 import ctypes
 import functools
-import threading
 
 import numpy as np
 
 from fxsmc import parameters
+from fxsmc.engines import cmaster
 from fxsmc.engines.trace import COLUMNS, Diverged, INPUT_COLUMNS, SimulationError, steps
 from fxsmc.fmi import engine_library, model_description
 
@@ -61,12 +61,7 @@ MAPPED = {
     (FxReference, "frequency"): "ref_frequency", (FxReference, "phase"): "ref_phase",
     (FxReference, "offset"): "ref_offset",
 }
-# Idle trace buffers of `metrics`, by shape: a campaign's worker reuses one per run. A new
-# (steps + 1) x columns buffer per run (1.6 MB for 10^4 steps) is an mmap and its page faults
-# in a Dask worker, whose glibc has a fixed trim threshold (MALLOC_TRIM_THRESHOLD_): a third
-# more time per run there (measured, docs/c-master.md).
-_BUFFERS = {}
-_LOCK = threading.Lock()
+_BUFFERS = cmaster.TraceBuffers()      # metrics's: a campaign's worker reuses one per run
 NOMINAL = {"m_nominal": "m", "b_viscous_nominal": "b_viscous", "n_nominal": "n"}
 ERRORS = {1: parameters.ParameterError, 2: SimulationError, 3: Diverged,
           4: parameters.ParameterError}
@@ -194,23 +189,15 @@ def metrics(values, library_path=None):
     bit), computed in C on the run's buffer (fxsmc.engines.cmaster.metrics_of); None where
     the C master's library is not built here (the caller computes them from the run's
     trace: the same bits). The errors of `run`."""
-    from fxsmc.engines import cmaster
     if cmaster.library_if_built() is None:
         return None
-    shape = (steps(values) + 1, len(COLUMNS + INPUT_COLUMNS))
-    with _LOCK:
-        idle = _BUFFERS.get(shape)
-        rows, work = idle.pop() if idle else (np.empty(shape), np.empty(shape[0]))
-    try:
+    with _BUFFERS.take((steps(values) + 1, len(COLUMNS + INPUT_COLUMNS))) as (rows, work):
         _rows(values, None, library_path, rows)
         cols = COLUMNS[1:] + INPUT_COLUMNS          # after time
         e1_u_S = {n: cols.index(n) for n in ("e1", "u", "S")}
         return cmaster.metrics_of(rows, [e1_u_S], [values["sigma"]],
                                   (cols.index("d"), cols.index("d_hat"), values["m"]),
                                   work)[0]
-    finally:
-        with _LOCK:
-            _BUFFERS.setdefault(shape, []).append((rows, work))
 
 
 def metrics_batch(values_list, library_path=None, limit=None, processes=1):
