@@ -91,6 +91,18 @@ def test_a_plain_name_sets_every_component_that_has_it_a_qualified_one_its_own()
         ARM.values("nope")
 
 
+def test_a_sets_changes_apply_in_their_order_a_later_value_wins():
+    """--set lambda1=5 --set controller2.lambda1=4: controller2's own value comes later and
+    wins; given the other way round, the plain name sets both (negative control). The
+    set's values are kept from one call to the next: the changes of a call are not."""
+    v = ARM.values("nominal", **{"lambda1": 5.0, "controller2.lambda1": 4.0})
+    assert (v["controller1.lambda1"], v["controller2.lambda1"]) == (5.0, 4.0)
+    v = ARM.values("nominal", **{"controller2.lambda1": 4.0, "lambda1": 5.0})
+    assert (v["controller1.lambda1"], v["controller2.lambda1"]) == (5.0, 5.0)
+    v = ARM.values("nominal")
+    assert (v["controller1.lambda1"], v["controller2.lambda1"]) == (3.0, 3.0)
+
+
 def _golden(name):
     return traces.read_csv(golden.path(REF, ARM, name))
 

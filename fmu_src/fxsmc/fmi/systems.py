@@ -79,6 +79,8 @@ class SystemSpec:
     instance_names: dict = field(default_factory=dict)
     instance_columns: dict = field(default_factory=dict)
     instance_suffixes: dict = field(default_factory=dict)
+    # the resolved values of each set asked for (values), filled as they are asked
+    resolved_sets: dict = field(default_factory=dict, init=False, compare=False, repr=False)
 
     def instance_name(self, component):
         return self.instance_names.get(component, component)
@@ -166,10 +168,18 @@ class SystemSpec:
         return tuple(self.sets)
 
     def values(self, set_name, **changes):
-        """The resolved values of one parameter set, `changes` on top (plain names apply
-        to every component that has them, qualified ones to theirs)."""
+        """The resolved values of one parameter set, `changes` on top in their order (plain
+        names apply to every component that has them, qualified ones to theirs; a later
+        value wins)."""
         if not self.per_component:
             return scenarios.values(set_name, **changes)
+        return {**self._set_values(set_name), **self.resolve(changes)}
+
+    def _set_values(self, set_name):
+        """The resolved values of one parameter set, kept (a campaign asks for them at every
+        run)."""
+        if set_name in self.resolved_sets:
+            return self.resolved_sets[set_name]
         try:
             _, overrides = self.sets[set_name]
         except KeyError:
@@ -187,7 +197,8 @@ class SystemSpec:
         sim = parameters.resolve({})
         out.update(step=sim["step"], stop=sim["stop"])
         out.update(overrides.get("", {}))   # the set's own step and stop (an SSP's)
-        return self.resolve({**out, **changes})
+        self.resolved_sets[set_name] = self.resolve(out)
+        return self.resolved_sets[set_name]
 
     def resolve(self, values):
         """`values` checked, each by its row's range; for a per-component system, plain
