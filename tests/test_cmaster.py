@@ -118,6 +118,13 @@ def test_a_pythonfmu_component_is_refused_in_one_line_naming_it(user_loops, tmp_
     assert main(["simulate", "--ssp", str(path), "--engine", "cmaster",
                  "--out", str(tmp_path / "d")]) == 2
     assert "'msd'" in capsys.readouterr().err
+    # a campaign says so before its runs (each would fail alike), and writes nothing
+    for command in (["sweep", "--vary", "msd.k=lin:1:2:2"], ["tune", "--budget", "2"]):
+        assert main([*command, "--ssp", str(path), "--engine", "cmaster",
+                     "--out", str(tmp_path / command[0])]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and "'msd'" in err[0] and "pythonfmu" in err[0]
+        assert not (tmp_path / command[0]).exists()
 
 
 def test_simulate_writes_the_fmpy_engines_trace(fmus, tmp_path):
@@ -287,7 +294,7 @@ def test_a_segfault_in_one_run_of_50_is_one_failed_row_naming_it(native_user_loo
 @pytest.mark.parametrize("processes", (1, 2, 3))
 def test_a_hang_is_cut_at_the_runs_limit_and_an_abort_is_its_runs_failure(native_user_loops,
                                                                           processes):
-    """In one child process or several at once (each taking every p-th run), each fault is
+    """In one child process or several at once (each taking the next run), each fault is
     its own run's, and the others are their runs alone."""
     from fxsmc.campaigns import campaign
     path = native_user_loops["MyLoop"]
@@ -346,6 +353,125 @@ def test_a_task_of_one_run_keeps_its_segfault_too(native_user_loops):
     (_, _, row), = campaign.run_batch(scenario, {"stop": 1.0}, [("0", {"msd.fault": 1})],
                                       "cmaster", ssp=str(path))
     assert row["status"] == "failed" and "signal 11" in row["error"]
+
+
+def _forks():
+    """The pids of this process's children that are copies of it (fork, no exec: its command
+    line), e.g. the C master's batch processes; not a Dask cluster's spawned workers."""
+    mine, out = open("/proc/self/cmdline", "rb").read(), set()
+    for entry in os.listdir("/proc"):
+        try:
+            with open(f"/proc/{entry}/stat") as fh:
+                ppid = int(fh.read().rpartition(")")[2].split()[1])
+            if ppid == os.getpid() and open(f"/proc/{entry}/cmdline", "rb").read() == mine:
+                out.add(int(entry))
+        except (OSError, ValueError):
+            continue                    # not a process, or it ended meanwhile
+    return out
+
+
+def _own_loop(native_user_loops, tmp_path):
+    """A copy of MyLoop under another path: a C master (and children) of its own."""
+    import shutil
+    path = str(tmp_path / "Mine.ssp")
+    shutil.copyfile(native_user_loops["MyLoop"], path)
+    return path, f"{ssp.load(path).spec.ident}:mine"
+
+
+on_linux = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+
+
+@on_linux
+def test_the_batch_processes_outlive_their_batch_and_a_dead_one_is_replaced(
+        native_user_loops, tmp_path):
+    """A batch costs no fork: the children of the first batch run the next one (the same
+    pids, the same rows); a child that dies in a run (a segfault) is replaced by a fresh
+    one for the runs after it."""
+    from fxsmc.campaigns import campaign
+    path, scenario = _own_loop(native_user_loops, tmp_path)
+    batch = [(str(i), {"msd.k": 5.0 + i}) for i in range(6)]
+    before = _forks()
+    first = campaign.run_batch(scenario, {"stop": 0.2}, batch, "cmaster", ssp=path,
+                               processes=2)
+    kids = _forks() - before
+    assert len(kids) == 2 and all(row["status"] == "ok" for _, _, row in first)
+    assert campaign.run_batch(scenario, {"stop": 0.2}, batch, "cmaster", ssp=path,
+                              processes=2) == first
+    assert _forks() - before == kids
+    crash = [(k, dict(v, **{"msd.fault": int(k == "1")})) for k, v in batch]
+    rows = {k: row for k, _, row in campaign.run_batch(scenario, {"stop": 1.0}, crash,
+                                                       "cmaster", ssp=path, processes=2)}
+    assert "signal 11" in rows["1"]["error"] and all(
+        rows[k]["status"] == "ok" for k in rows if k != "1")
+    now = _forks() - before
+    assert len(now) == 2 and len(now & kids) == 1
+
+
+@on_linux
+def test_a_fork_of_the_process_makes_children_of_its_own(native_user_loops, tmp_path):
+    """A process forked from one whose master has batch processes (multiprocessing's fork)
+    does not hand runs to them: its batch makes its own and gives the same rows, and the
+    parent's children go on as they were."""
+    import json
+    from fxsmc.campaigns import campaign
+    path, scenario = _own_loop(native_user_loops, tmp_path)
+    batch = [(str(i), {"msd.k": 5.0 + i}) for i in range(4)]
+    first = campaign.run_batch(scenario, {"stop": 0.2}, batch, "cmaster", ssp=path,
+                               processes=2)
+    kids = _forks()
+    read, write = os.pipe()
+    pid = os.fork()
+    if pid == 0:                                        # the forked copy
+        try:
+            rows = campaign.run_batch(scenario, {"stop": 0.2}, batch, "cmaster", ssp=path,
+                                      processes=2)
+            os.write(write, json.dumps([rows, sorted(_forks() & kids)]).encode())
+        finally:
+            os._exit(0)
+    os.close(write)
+    with os.fdopen(read, "rb") as fh:
+        rows, inherited = json.loads(fh.read())
+    os.waitpid(pid, 0)
+    assert rows == json.loads(json.dumps(first)) and inherited == []
+    assert campaign.run_batch(scenario, {"stop": 0.2}, batch, "cmaster", ssp=path,
+                              processes=2) == first and kids <= _forks()
+
+
+def test_a_batch_larger_than_the_shared_memory_gets_more(native_user_loops, tmp_path):
+    """2100 runs need more than the first batch's shared memory (1 MiB; 512 bytes of
+    message a run): the batch processes are made again with more, and every row is the
+    row of the same run in this process."""
+    from fxsmc.campaigns import campaign
+    path, scenario = _own_loop(native_user_loops, tmp_path)
+    small = [(str(i), {"msd.k": 5.0 + i}) for i in range(4)]
+    campaign.run_batch(scenario, {"stop": 0.01}, small, "cmaster", ssp=path, processes=2)
+    batch = [(str(i), {"msd.k": 1.0 + 0.01 * i}) for i in range(2100)]
+    rows = campaign.run_batch(scenario, {"stop": 0.01}, batch, "cmaster", ssp=path,
+                              processes=2)
+    here = campaign.run_batch(scenario, {"stop": 0.01}, batch, "cmaster", ssp=path,
+                              processes=0)
+    assert rows == here and len({row["IAE"] for _, _, row in rows}) == 2100
+
+
+def test_bench_tune_times_one_tune_on_both_masters_with_the_same_evaluations(
+        native_user_loops, user_loops, capsys):
+    """bench --tune: the seconds of each and the target's verdict, for a tune whose
+    evaluations are the same on both; one line and exit 2 without --ssp, for N < 1 and
+    for a loop the C master cannot run (a pythonfmu plant)."""
+    path = native_user_loops["MyLoop"]
+    assert main(["bench", "--ssp", path, "--tune", "8"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[0].startswith("tune of 8 evaluations: MyLoop (") and "set mine" in out[0]
+    assert len(out) == 5
+    assert [line.split()[0] for line in out[1:3]] == ["cmaster", "fmpy"]
+    assert out[3] == "the same evaluations on both (runs.csv): yes"
+    assert out[4].startswith("a tune on fmpy over the same tune on the C master: ")
+    for args, why in ((["--tune", "8"], "--tune goes with --ssp"),
+                      (["--ssp", path, "--tune", "0"], "--tune 0: must be >= 1"),
+                      (["--ssp", user_loops["MyLoop"], "--tune", "8"], "pythonfmu")):
+        assert main(["bench", *args]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and why in err[0]
 
 
 def test_the_apps_loop_of_a_native_ssp_runs_on_cmaster(native_user_loops, user_loops,

@@ -7,13 +7,6 @@
 #include <windows.h>
 #else
 #include <dlfcn.h>
-#include <poll.h>
-#include <signal.h>
-#include <sys/mman.h>
-#include <sys/types.h>
-#include <sys/wait.h>
-#include <time.h>
-#include <unistd.h>
 #endif
 #include <math.h>
 #include <stdarg.h>
@@ -24,6 +17,7 @@
 #include "fmi2FunctionTypes.h"
 #include "fmi3FunctionTypes.h"
 #include "master.h"
+#include "pool.h"
 #include "shortest.h"
 
 #define FXM_API_VERSION 5
@@ -141,6 +135,11 @@ struct FxmMaster {
     int *watch;
     volatile int *where;        /* fxm_run_batch's child: the unit and call it is in */
     FxmProgress progress;
+    double *scratch;            /* fxm_run_batch's trace rows and work column */
+    size_t scratch_size;        /* (doubles) */
+#ifndef _WIN32
+    FxmPool *pool;              /* fxm_run_batch's child processes */
+#endif
     char message[2 * FXM_TEXT];
 };
 
@@ -229,6 +228,17 @@ FxmMaster *fxm_new(int n_units)
     return m;
 }
 
+/* The children of fxm_run_batch leave: they hold a copy of the plan, which is changing. */
+static void drop_pool(FxmMaster *m)
+{
+#ifndef _WIN32
+    fxm_pool_free(m->pool);
+    m->pool = NULL;
+#else
+    (void)m;
+#endif
+}
+
 static void unit_release(Unit *u)
 {
     if (u->version == 2 && u->c2 != NULL) {
@@ -260,6 +270,7 @@ void fxm_free(FxmMaster *m)
     int i;
     if (m == NULL)
         return;
+    drop_pool(m);
     if (m->units != NULL)
         for (i = 0; i < m->n_units; i++)
             unit_release(&m->units[i]);
@@ -268,6 +279,7 @@ void fxm_free(FxmMaster *m)
     free(m->col_unit);
     free(m->col_index);
     free(m->watch);
+    free(m->scratch);
     free(m);
 }
 
@@ -288,6 +300,7 @@ int fxm_unit(FxmMaster *m, int i, const char *library, int fmi_version, const ch
     int ok = 1;
     if (m == NULL || i < 0 || i >= m->n_units || library == NULL || name == NULL)
         return m ? fail(m, FXM_USAGE, "fxm_unit: unit %d out of range", i) : FXM_USAGE;
+    drop_pool(m);
     u = &m->units[i];
     unit_release(u);
     snprintf(u->name, sizeof u->name, "%s", name);
@@ -394,6 +407,7 @@ int fxm_outputs(FxmMaster *m, int i, int n, const unsigned *vr)
     Unit *u = unit_of(m, i);
     if (u == NULL || n < 0)
         return m ? fail(m, FXM_USAGE, "fxm_outputs: no unit %d", i) : FXM_USAGE;
+    drop_pool(m);
     u->n_out = n;
     if (copy_vrs(&u->out_vr, vr, n) || zeros(&u->out, n))
         return fail(m, FXM_USAGE, "out of memory");
@@ -407,6 +421,7 @@ int fxm_inputs(FxmMaster *m, int i, int n, const unsigned *vr, const int *src_un
     int j, k = 0;
     if (u == NULL || n < 0)
         return m ? fail(m, FXM_USAGE, "fxm_inputs: no unit %d", i) : FXM_USAGE;
+    drop_pool(m);
     for (j = 0; j < n; j++) {
         const Unit *s = unit_of(m, src_unit[j]);
         if (s == NULL || src_index[j] < 0 || src_index[j] >= s->n_out)
@@ -443,6 +458,7 @@ int fxm_order(FxmMaster *m, const int *order, int jacobi, const int *after)
     int i, j;
     if (m == NULL)
         return FXM_USAGE;
+    drop_pool(m);
     for (i = 0; i < m->n_units; i++) {
         if (unit_of(m, order[i]) == NULL)
             return fail(m, FXM_USAGE, "fxm_order: no unit %d", order[i]);
@@ -463,6 +479,7 @@ int fxm_trace(FxmMaster *m, int n_cols, const int *unit, const int *index, int n
     int j;
     if (m == NULL || n_cols < 0 || n_watch < 0)
         return FXM_USAGE;
+    drop_pool(m);
     for (j = 0; j < n_cols; j++) {
         const Unit *u = unit_of(m, unit[j]);
         if (u == NULL || index[j] < 0 || index[j] >= u->n_out)
@@ -806,34 +823,8 @@ double fxm_rms_error(const double *rows, long n_rows, int n_cols, int d, int d_h
 }
 
 /* -- a batch of runs, each fault kept in its run ------------------------------------------ */
-#ifndef _WIN32
-typedef struct {                    /* one child's place, in memory it shares */
-    volatile long current;          /* the run the child is in (-1: none yet) */
-    volatile double started;        /* when it began it (monotonic seconds) */
-    volatile int where[2];          /* the unit and the call it is in (at) */
-} Control;
-
-/* " in <unit>'s <call>" of the child's last position. */
-static void where_text(const FxmMaster *m, const Control *ctl, char *text, size_t size)
-{
-    static const char *const CALLS[] = {"initialization", "doStep", "a get or set"};
-    int u = ctl->where[0], call = ctl->where[1];
-    if (u >= 0 && u < m->n_units && call >= 0 && call <= IN_EXCHANGE)
-        snprintf(text, size, " in %s's %s", m->units[u].name, CALLS[call]);
-    else
-        text[0] = '\0';
-}
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-#endif
-
-typedef struct {
-    int n_runs;
+typedef struct {        /* inputs and results; in the pool's shared memory when isolated */
+    long n_runs;
     const int *run_starts;
     const int *s_unit, *s_type;
     const unsigned *s_vr;
@@ -848,211 +839,146 @@ typedef struct {
     int rms_d, rms_d_hat;
     const double *rms_scale;
     size_t stride;                  /* doubles of `out` per run */
-    double *rows, *work;
+    double *out;
+    int *status;
+    char *messages;
+    size_t message_size;
 } Batch;
 
-/* Run i of the batch into out/status/messages (shared with the parent when isolated). */
-static int batch_run(FxmMaster *m, const Batch *b, long i, double *out, int *status,
-                     char *messages, size_t message_size)
+/* A run's trace rows and work column, kept from run to run (a child grows its own). */
+static int scratch(FxmMaster *m, const Batch *b, double **rows, double **work)
+{
+    const size_t n_rows = (size_t)b->n_steps + 1, n = n_rows * ((size_t)m->n_cols + 2);
+    if (n > m->scratch_size) {
+        double *p = realloc(m->scratch, n * sizeof *p);
+        if (p == NULL)
+            return fail(m, FXM_USAGE, "out of memory for %lu trace rows", (unsigned long)n_rows);
+        m->scratch = p;
+        m->scratch_size = n;
+    }
+    *rows = m->scratch;
+    *work = m->scratch + n_rows * ((size_t)m->n_cols + 1);
+    return FXM_OK;
+}
+
+/* Run i of the batch into its out, status and message. */
+static int batch_run(FxmMaster *m, const Batch *b, long i)
 {
     const int a = b->run_starts[i], z = b->run_starts[i + 1];
-    double *o = out + (size_t)i * b->stride;
+    double *o = b->out + (size_t)i * b->stride, *rows = NULL, *work = NULL;
     long bad_row = -1;
-    int bad_col = -1, s;
-    s = fxm_run(m, z - a, b->s_unit + a, b->s_type + a, b->s_vr + a, b->s_value + a, b->h,
-                b->n_steps, b->rows, &bad_row, &bad_col);
+    int bad_col = -1, s = scratch(m, b, &rows, &work);
+    if (s == FXM_OK)
+        s = fxm_run(m, z - a, b->s_unit + a, b->s_type + a, b->s_vr + a, b->s_value + a, b->h,
+                    b->n_steps, rows, &bad_row, &bad_col);
     if (s == FXM_OK) {
-        s = fxm_metrics(b->rows, b->n_steps + 1, m->n_cols, b->n_inst, b->cols,
-                        b->sigma + (size_t)i * (size_t)b->n_inst, b->n_bands, b->bands,
-                        b->work, o);
+        s = fxm_metrics(rows, b->n_steps + 1, m->n_cols, b->n_inst, b->cols,
+                        b->sigma + (size_t)i * (size_t)b->n_inst, b->n_bands, b->bands, work, o);
         if (s == FXM_OK && b->rms_d >= 0)
-            o[b->stride - 4] = fxm_rms_error(b->rows, b->n_steps + 1, m->n_cols, b->rms_d,
-                                             b->rms_d_hat, b->rms_scale[i], b->work);
+            o[b->stride - 4] = fxm_rms_error(rows, b->n_steps + 1, m->n_cols, b->rms_d,
+                                             b->rms_d_hat, b->rms_scale[i], work);
         if (s != FXM_OK)
             snprintf(m->message, sizeof m->message, "fxm_metrics: a column out of range");
     } else if (s == FXM_DIVERGED) {
         o[b->stride - 3] = (double)bad_row;
         o[b->stride - 2] = (double)bad_col;
-        o[b->stride - 1] = b->rows[(size_t)bad_row * ((size_t)m->n_cols + 1) + 1
-                                   + (size_t)bad_col];
+        o[b->stride - 1] = rows[(size_t)bad_row * ((size_t)m->n_cols + 1) + 1
+                                + (size_t)bad_col];
     }
     if (s != FXM_OK)
-        snprintf(messages + (size_t)i * message_size, message_size, "%s", m->message);
-    status[i] = s;
+        snprintf(b->messages + (size_t)i * b->message_size, b->message_size, "%s", m->message);
+    b->status[i] = s;
     return s;
 }
 
 #ifndef _WIN32
-/* The next run of child `k` of `p` from run `from` on: runs k, k + p, k + 2p, ... not yet
-   done (status -1), or n_runs. */
-static long next_of(long from, int k, int p, long n_runs, const int *s_status)
+/* The pool's job: run i of the batch at the start of its shared memory. A run that failed
+   in an FMU may have broken the child's instances: the child leaves after it. */
+static int pool_job(void *ctx, long i, volatile int *where)
 {
-    long i = from < k ? k : from + ((k - from % p) % p + p) % p;
-    while (i < n_runs && s_status[i] != -1)
-        i += p;
-    return i < n_runs ? i : n_runs;
+    FxmMaster *m = ctx;
+    m->where = where;
+    return batch_run(m, (const Batch *)fxm_pool_memory(m->pool), i) == FXM_FMU;
 }
 
-/* Child `k` of a batch: runs next_of(...) one after the other on its copy of the
-   instances, then leaves without cleanup; after a run that failed in an FMU it leaves
-   (its instances may be broken) and a fresh child goes on. */
-static void child(FxmMaster *m, const Batch *b, int k, int p, Control *slot, double *s_out,
-                  int *s_status, char *s_msg, size_t message_size)
+/* " in <unit>'s <call>" of a child's last position (at). */
+static void where_text(void *ctx, const int *where, char *text, size_t size)
 {
-    long i;
-    /* the signal of a fault ends it at once (no host's handler, e.g. Python's
-       faulthandler, in the copy of its process) */
-    signal(SIGSEGV, SIG_DFL);
-    signal(SIGBUS, SIG_DFL);
-    signal(SIGFPE, SIG_DFL);
-    signal(SIGILL, SIG_DFL);
-    signal(SIGABRT, SIG_DFL);
-    m->where = slot->where;
-    for (i = next_of(0, k, p, b->n_runs, s_status); i < b->n_runs;
-         i = next_of(i + 1, k, p, b->n_runs, s_status)) {
-        slot->started = now();
-        slot->current = i;
-        if (batch_run(m, b, i, s_out, s_status, s_msg, message_size) != FXM_OK
-            && s_status[i] == FXM_FMU)
-            _exit(0);
-    }
-    _exit(0);
+    static const char *const CALLS[] = {"initialization", "doStep", "a get or set"};
+    const FxmMaster *m = ctx;
+    int u = where[0], call = where[1];
+    if (u >= 0 && u < m->n_units && call >= 0 && call <= IN_EXCHANGE)
+        snprintf(text, size, " in %s's %s", m->units[u].name, CALLS[call]);
+    else
+        text[0] = '\0';
 }
 
-/* The batch in `p` child processes at once, child k taking every p-th run from run k: a
-   run that kills its child (a signal) or outlives `limit` s is that run's failure, and a
-   new child k goes on from its next run. The results live in shared memory; the parent
-   sleeps in poll() on a pipe each child holds open (its end, however it comes, wakes the
-   parent) or until the earliest deadline of a run in progress. */
-static int isolated(FxmMaster *m, const Batch *b, int p, double limit, double *out,
-                    int *status, char *messages, size_t message_size)
+/* n bytes at offset *off of base (NULL: only counted), a copy of `from` unless NULL. */
+static void *put(unsigned char *base, size_t *off, const void *from, size_t n)
 {
-    const long n_runs = b->n_runs;
-    const size_t n_out = (size_t)n_runs * b->stride;
-    const size_t size = (size_t)p * sizeof(Control) + n_out * sizeof(double)
-                        + (size_t)n_runs * (sizeof(int) + message_size);
-    unsigned char *shared = mmap(NULL, size, PROT_READ | PROT_WRITE,
-                                 MAP_SHARED | MAP_ANONYMOUS, -1, 0);
-    Control *slots;
-    double *s_out;
-    int *s_status, code = FXM_OK, k, running = 0;
-    char *s_msg;
-    pid_t pid[FXM_MAX_PROCESSES];
-    int alive[FXM_MAX_PROCESSES];       /* the read end of child k's pipe, -1: none */
-    long i;
-    if (shared == MAP_FAILED)
-        return fail(m, FXM_USAGE, "mmap of %lu bytes failed", (unsigned long)size);
-    slots = (Control *)shared;
-    s_out = (double *)(shared + (size_t)p * sizeof(Control));
-    s_status = (int *)(s_out + n_out);
-    s_msg = (char *)(s_status + n_runs);
-    for (i = 0; i < n_runs; i++)
-        s_status[i] = -1;
-    for (k = 0; k < p; k++)
-        alive[k] = -1;
-    for (;;) {
-        struct pollfd ends[FXM_MAX_PROCESSES];
-        double wait = 0.1;  /* at most: a grandchild an FMU forked may hold a pipe open */
-        int n = 0;
-        /* start child k where it has runs left and none is running */
-        for (k = 0; k < p && code == FXM_OK; k++) {
-            int fds[2];
-            if (alive[k] >= 0 || next_of(0, k, p, n_runs, s_status) >= n_runs)
-                continue;
-            slots[k].current = -1;
-            slots[k].where[0] = slots[k].where[1] = -1;
-            fflush(NULL);
-            if (pipe(fds) != 0) {
-                code = fail(m, FXM_USAGE, "pipe failed");
-                break;
-            }
-            pid[k] = fork();
-            if (pid[k] < 0) {
-                close(fds[0]);
-                close(fds[1]);
-                code = fail(m, FXM_USAGE, "fork failed");
-                break;
-            }
-            if (pid[k] == 0) {
-                close(fds[0]);
-                child(m, b, k, p, &slots[k], s_out, s_status, s_msg, message_size);
-            }
-            close(fds[1]);
-            alive[k] = fds[0];
-            running++;
-        }
-        if (running == 0)
-            break;
-        for (k = 0; k < p; k++)
-            if (alive[k] >= 0) {
-                ends[n].fd = alive[k];
-                ends[n].events = POLLIN;
-                ends[n++].revents = 0;
-                if (limit > 0.0 && slots[k].current >= 0) {
-                    double left = slots[k].started + limit - now();
-                    wait = left < wait ? left : wait;
-                }
-            }
-        poll(ends, (nfds_t)n, wait <= 0.0 ? 0 : (int)(wait * 1e3) + 1);
-        for (k = 0; k < p; k++) {
-            int wstatus = 0;
-            long cur = slots[k].current;
-            pid_t w;
-            char place[300];
-            if (alive[k] < 0)
-                continue;
-            w = waitpid(pid[k], &wstatus, WNOHANG);
-            if (w == pid[k]) {
-                if (cur >= 0 && s_status[cur] == -1) {      /* it died in run cur */
-                    char *msg = s_msg + (size_t)cur * message_size;
-                    where_text(m, &slots[k], place, sizeof place);
-                    s_status[cur] = FXM_CRASHED;
-                    if (WIFSIGNALED(wstatus))
-                        snprintf(msg, message_size, "the run's process was killed by "
-                                 "signal %d (%s)%s", WTERMSIG(wstatus),
-                                 strsignal(WTERMSIG(wstatus)), place);
-                    else
-                        snprintf(msg, message_size, "the run's process exited with "
-                                 "status %d%s", WEXITSTATUS(wstatus), place);
-                }
-            } else if (w < 0) {
-                code = fail(m, FXM_USAGE, "waitpid failed");
-            } else if (limit > 0.0 && cur >= 0 && now() - slots[k].started > limit
-                       && s_status[cur] == -1) {
-                kill(pid[k], SIGKILL);
-                waitpid(pid[k], &wstatus, 0);
-                /* judged on run cur: if the child had just moved on, the run it was in is
-                   not done and its new child runs it again */
-                if (slots[k].current == cur && s_status[cur] == -1) {
-                    where_text(m, &slots[k], place, sizeof place);
-                    s_status[cur] = FXM_TIMEOUT;
-                    snprintf(s_msg + (size_t)cur * message_size, message_size,
-                             "the run outlived its limit of %g s%s and was stopped", limit,
-                             place);
-                }
-            } else {
-                continue;
-            }
-            close(alive[k]);
-            alive[k] = -1;
-            running--;
-        }
-        if (code != FXM_OK) {           /* stop the others */
-            for (k = 0; k < p; k++)
-                if (alive[k] >= 0) {
-                    kill(pid[k], SIGKILL);
-                    waitpid(pid[k], NULL, 0);
-                    close(alive[k]);
-                    alive[k] = -1;
-                }
-            break;
-        }
+    void *to = base != NULL ? base + *off : NULL;
+    if (to != NULL && from != NULL)
+        memcpy(to, from, n);
+    *off += (n + 15) / 16 * 16;
+    return to;
+}
+
+/* The batch copied to base (NULL: only its size), the Batch first, its arrays after it:
+   the memory the children of the pool see. Returns its size. */
+static size_t share(const Batch *b, unsigned char *base)
+{
+    size_t off = 0;
+    const size_t n_runs = (size_t)b->n_runs, n_starts = (size_t)b->run_starts[n_runs],
+                 n_inst = (size_t)b->n_inst;
+    Batch *c = put(base, &off, b, sizeof *b);
+#define SHARE(field, count, copy)                                                          \
+    {                                                                                      \
+        void *at = put(base, &off, (copy) ? (const void *)b->field : NULL,                 \
+                       (size_t)(count) * sizeof *b->field);                                \
+        if (c != NULL)                                                                     \
+            c->field = at;                                                                 \
     }
-    memcpy(out, s_out, n_out * sizeof(double));
-    memcpy(status, s_status, (size_t)n_runs * sizeof(int));
-    memcpy(messages, s_msg, (size_t)n_runs * message_size);
-    munmap(shared, size);
-    return code;
+    SHARE(run_starts, n_runs + 1, 1)
+    SHARE(s_unit, n_starts, 1)
+    SHARE(s_type, n_starts, 1)
+    SHARE(s_vr, n_starts, 1)
+    SHARE(s_value, n_starts, 1)
+    SHARE(cols, 3 * n_inst, 1)
+    SHARE(sigma, n_runs * n_inst, 1)
+    SHARE(bands, b->n_bands, 1)
+    SHARE(rms_scale, n_runs, 1)
+    SHARE(out, n_runs * b->stride, 0)
+    SHARE(status, n_runs, 0)
+    SHARE(messages, n_runs * b->message_size, 0)
+#undef SHARE
+    return off;
+}
+
+/* The batch in the master's pool of p child processes (made, or made again with more
+   memory, as needed); its results copied back into the caller's arrays. */
+static int isolated(FxmMaster *m, const Batch *b, int p, double limit)
+{
+    const size_t size = share(b, NULL);
+    Batch *s;
+    char why[FXM_TEXT];
+    if (!fxm_pool_fits(m->pool, p, size)) {
+        const size_t least = 1 << 20;       /* bytes: most campaigns' batches, one pool */
+        drop_pool(m);
+        m->pool = fxm_pool_new(p, size < least ? least : size, pool_job, where_text, m);
+        if (m->pool == NULL)
+            return fail(m, FXM_USAGE, "mmap of %lu bytes failed", (unsigned long)size);
+    }
+    s = fxm_pool_memory(m->pool);
+    share(b, (unsigned char *)s);
+    memset(s->out, 0, (size_t)b->n_runs * b->stride * sizeof *s->out);
+    memset(s->messages, 0, (size_t)b->n_runs * b->message_size);
+    if (fxm_pool_run(m->pool, b->n_runs, limit, s->status, s->messages, s->message_size, why,
+                     sizeof why) != 0)
+        return fail(m, FXM_USAGE, "%s", why);
+    memcpy(b->out, s->out, (size_t)b->n_runs * b->stride * sizeof *b->out);
+    memcpy(b->status, s->status, (size_t)b->n_runs * sizeof *b->status);
+    memcpy(b->messages, s->messages, (size_t)b->n_runs * b->message_size);
+    return FXM_OK;
 }
 #endif
 
@@ -1065,7 +991,6 @@ int fxm_run_batch(FxmMaster *m, int n_runs, const int *run_starts, const int *s_
 {
     Batch b;
     long i;
-    int code = FXM_OK;
     if (m == NULL || n_runs < 0 || n_steps < 1 || message_size < 2)
         return m ? fail(m, FXM_USAGE, "fxm_run_batch: %d runs, %ld steps", n_runs, n_steps)
                  : FXM_USAGE;
@@ -1086,30 +1011,22 @@ int fxm_run_batch(FxmMaster *m, int n_runs, const int *run_starts, const int *s_
     b.rms_d_hat = rms_d_hat;
     b.rms_scale = rms_scale;
     b.stride = (size_t)n_inst * (size_t)(5 + n_bands) + 4;
-    b.rows = malloc((size_t)(n_steps + 1) * ((size_t)m->n_cols + 1) * sizeof *b.rows);
-    b.work = malloc((size_t)(n_steps + 1) * sizeof *b.work);
-    if (b.rows == NULL || b.work == NULL) {
-        free(b.rows);
-        free(b.work);
-        return fail(m, FXM_USAGE, "out of memory");
-    }
+    b.out = out;
+    b.status = status;
+    b.messages = messages;
+    b.message_size = message_size;
     for (i = 0; i < n_runs; i++)
         status[i] = -1;
 #ifndef _WIN32
-    if (isolate > 0) {
-        int p = isolate < n_runs ? isolate : n_runs;
-        code = isolated(m, &b, p < FXM_MAX_PROCESSES ? p : FXM_MAX_PROCESSES, limit, out,
-                        status, messages, message_size);
-        free(b.rows);
-        free(b.work);
-        return code;
-    }
+    if (isolate > 0 && n_runs > 0)
+        return isolated(m, &b, isolate < FXM_MAX_PROCESSES ? isolate : FXM_MAX_PROCESSES,
+                        limit);
 #else
     (void)limit;
     (void)isolate;
 #endif
     for (i = 0; i < n_runs; i++)            /* in this process: a crash is the process's */
-        if (batch_run(m, &b, i, out, status, messages, message_size) == FXM_FMU) {
+        if (batch_run(m, &b, i) == FXM_FMU) {
             long k;
             for (k = i + 1; k < n_runs; k++) {
                 status[k] = FXM_USAGE;
@@ -1118,7 +1035,5 @@ int fxm_run_batch(FxmMaster *m, int n_runs, const int *run_starts, const int *s_
             }
             break;
         }
-    free(b.rows);
-    free(b.work);
-    return code;
+    return FXM_OK;
 }

@@ -97,11 +97,12 @@ double fxm_rms_error(const double *rows, long n_rows, int n_cols, int d, int d_h
    its instances' S bands sigma[i * n_inst ..], its d_error_rms scale rms_scale[i] (when
    rms_d >= 0); out receives per run n_inst * (5 + n_bands) metrics, d_error_rms, and for a
    divergence its row, column and value. isolate > 0 (POSIX): the runs go in that many
-   child processes at once (at most FXM_MAX_PROCESSES), child k running runs k, k + isolate,
-   ..., so that a run that crashes its process or outlives `limit` s (> 0) fails alone and
-   a new child k goes on from its next run; isolate 0 runs them in this process, where a run
-   that fails in an FMU ends the batch (the later runs: FXM_USAGE, "not run"). Returns
-   FXM_OK, or FXM_USAGE. */
+   child processes at once (at most FXM_MAX_PROCESSES; pool.h), each child taking the next
+   run not yet handed out, so that a run that crashes its process or outlives `limit` s
+   (> 0) fails alone and a fresh child goes on with the runs after it; the children stay
+   for the master's next batch, until fxm_free or a change of its plan. isolate 0 runs
+   them in this process, where a run that fails in an FMU ends the batch (the later runs:
+   FXM_USAGE, "not run"). Returns FXM_OK, or FXM_USAGE. */
 int fxm_run_batch(FxmMaster *m, int n_runs, const int *run_starts, const int *s_unit,
                   const int *s_type, const unsigned *s_vr, const double *s_value, double h,
                   long n_steps, int n_inst, const int *cols, const double *sigma, int n_bands,

@@ -317,3 +317,53 @@ def table(result):
             f"{e} {x:.3g}x" for e, x in result["over_c_host_loop"].items())
             + " its time per step")
     return "\n".join(lines)
+
+
+# A tune's evaluations on the C master against the same tune on fmpy (bench --tune).
+TUNE_TARGET = ("a tune on fmpy over the same tune on the C master", ">=", 20.0)
+TUNE_ENGINES = ("cmaster", "fmpy")
+
+
+def tune_times(path, set_name=None, budget=200, log=print):
+    """The seconds of one tune's search (fxsmc.campaigns.tune.search: `budget` evaluations
+    of the SSP's loop in its law's default box, seed 0) on the C master and on fmpy, each
+    where `fxsmc tune` runs it (the C master's batch processes in this process; fmpy on a
+    LocalCluster of a worker per core, its start counted), and whether the two made the same
+    evaluations (runs.csv row for row). cma is imported first: its import (0.4-0.8 s, with
+    matplotlib) is the same on both and no evaluation."""
+    import os
+    from fxsmc import extras
+    from fxsmc.campaigns import tune
+    from fxsmc.fmi import ssp
+    system = ssp.load(path)
+    scenario, base = tune.ssp_scenario(system, set_name)
+    for engine in TUNE_ENGINES:
+        engines.get(engine).check_fmus(system)
+    extras.require("cma", "bench --tune")
+    seconds, rows = {}, {}
+    with tempfile.TemporaryDirectory(prefix="fxsmc-bench-tune-") as tmp:
+        for engine in TUNE_ENGINES:
+            problem = tune.make_problem(scenario, budget=budget, base=base)
+            t0 = time.perf_counter()
+            rows[engine] = tune.search(problem, os.path.join(tmp, engine), engine, str(path),
+                                       label=f"bench tune {engine}")
+            seconds[engine] = time.perf_counter() - t0
+            log(f"bench tune: {engine}: {budget} evaluations in {seconds[engine]:.2f} s")
+    name, op, target = TUNE_TARGET
+    ratio = seconds["fmpy"] / seconds["cmaster"]
+    return {"scenario": f"{system.spec.name} ({path}), set "
+                        f"{set_name or system.spec.default_set}", "budget": budget,
+            "seconds": seconds, "same_evaluations": rows["cmaster"] == rows["fmpy"],
+            "machine": f"{platform.machine()}, {platform.python_implementation()} "
+                       f"{platform.python_version()}",
+            "targets": [{"name": name, "ratio": ratio, "target": f"{op} {target:g}",
+                         "met": ratio >= target}]}
+
+
+def tune_table(result):
+    lines = [f"tune of {result['budget']} evaluations: {result['scenario']} "
+             f"({result['machine']})"]
+    lines += [f"{e:10s} {s:8.2f} s" for e, s in result["seconds"].items()]
+    lines.append("the same evaluations on both (runs.csv): "
+                 + ("yes" if result["same_evaluations"] else "NO"))
+    return "\n".join(lines + _target_lines(result))

@@ -147,6 +147,21 @@ def parse_range(text, system=None):
     return name, (lo, hi)
 
 
+def ssp_scenario(system, set_name=None):
+    """(scenario, base) of a tune of an SSP's system (fxsmc.fmi.ssp's System) from its set
+    `set_name` (None: the one its SSD binds): a system of several components (the arm, a
+    user's loop) is the scenario of its set; the single-link loop's SSP gives the set's
+    values, with the SSP's step and stop, as the base of the default scenario (--set goes
+    on top)."""
+    from fxsmc.fmi import ssp
+    spec = system.spec
+    if spec.per_component:
+        return f"{spec.ident}:{set_name or spec.default_set}", None
+    base = ssp.read_set(system, set_name)
+    base.update(step=system.step, stop=system.stop)
+    return ssp.DEFAULT_SET, base
+
+
 def make_problem(scenario, varies=(), fixed=None, objective="IAE", max_peak_u=None,
                  max_tv=None, guaranteed=False, budget=100, seed=0, base=None, also=()):
     """A checked Problem; TuneError (or ParameterError) on bad input. fixed: the user's

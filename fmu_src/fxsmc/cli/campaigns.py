@@ -68,6 +68,7 @@ def _sweep_system(args):
     engine = engines.get(args.engine or engines.default_for(spec, system))
     try:
         engine.check_system(values)
+        engine.check_fmus(system)
     except EngineError as exc:
         raise UsageError(str(exc)) from None
     t0 = time.perf_counter()
@@ -126,14 +127,10 @@ def cmd_tune(args):
     fixed = set_pairs(args.set, spec)
     scenario, base = args.scenario, None
     engine = args.engine or campaign.default_engine()
-    if spec is not None and spec.per_component:   # the arm, a user's loop: its set's values
-        scenario = f"{spec.ident}:{args.parameter_set or spec.default_set}"
+    if system is not None:
+        scenario, base = tune.ssp_scenario(system, args.parameter_set)
+    if spec is not None and spec.per_component:
         engine = args.engine or engines.default_for(spec, system)
-    elif system is not None:             # the single-link loop of the SSP's set, --set on top
-        from fxsmc.fmi import ssp
-        base = ssp.read_set(system, args.parameter_set)
-        base.update(step=system.step, stop=system.stop)
-        scenario = ssp.DEFAULT_SET       # every value comes from the set: only a base
     try:
         problem = tune.make_problem(scenario, args.vary, fixed, args.objective,
                                     args.max_peak_u, args.max_tv, args.guaranteed,
@@ -141,6 +138,8 @@ def cmd_tune(args):
         values = problem.values({})
         check_values(values)
         engines.get(engine).check_system(values)
+        if system is not None:
+            engines.get(engine).check_fmus(system)
         t0 = time.perf_counter()
         rows = tune.search(problem, args.out, engine, args.ssp, args.workers,
                            args.scheduler, args.resume)

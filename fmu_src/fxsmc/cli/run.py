@@ -170,10 +170,14 @@ def cmd_bench(args):
     from fxsmc.campaigns import bench
     if args.repeat < 1:
         raise UsageError(f"--repeat {args.repeat}: must be >= 1")
+    if args.tune is not None and not args.ssp:
+        raise UsageError("--tune goes with --ssp")
     if args.ssp:
         if args.campaign or args.profile or args.scenario:
             raise UsageError("--ssp goes without --scenario, --campaign and --profile")
         ssp_system(args)
+        if args.tune is not None:
+            return _bench_tune(args)
         result = bench.run_ssp(args.ssp, args.parameter_set, args.repeat,
                                log=lambda s: print(s, file=sys.stderr))
         print(bench.ssp_table(result))
@@ -197,6 +201,19 @@ def cmd_bench(args):
                            log=lambda s: print(s, file=sys.stderr))
         print(bench.table(result))
     write_json(args.json, result)
+
+
+def _bench_tune(args):
+    from fxsmc.campaigns import bench, campaign, tune
+    if args.tune < 1:
+        raise UsageError(f"--tune {args.tune}: must be >= 1")
+    try:
+        result = bench.tune_times(args.ssp, args.parameter_set, args.tune,
+                                  log=lambda s: print(s, file=sys.stderr))
+    except (tune.TuneError, campaign.SpecError, EngineError) as exc:
+        raise UsageError(str(exc)) from None
+    print(bench.tune_table(result))
+    return write_json(args.json, result)
 
 
 def add_parsers(sub):
@@ -282,4 +299,7 @@ def add_parsers(sub):
                    "(the native engine runs 20 times as many)")
     s.add_argument("--profile", action="store_true", help="instead: cProfile of one run of "
                    "the all-native SSP in the fmpy master (where its time per step goes)")
+    s.add_argument("--tune", type=int, metavar="N", help="with --ssp of native FMUs, "
+                   "instead: the seconds of a tune of N evaluations (its law's default box) "
+                   "on the C master and on fmpy, and whether they made the same evaluations")
     s.set_defaults(func=cmd_bench)

@@ -79,12 +79,17 @@ def metrics(values, system, request):
     return plan(system, request.order, request.wire_u_applied, request.library).metrics(values)
 
 
+def check(system):
+    """EngineError naming the first component of the SSP `system` the C master cannot run:
+    each must be a native co-simulation FMU with a binary for this platform (Unit)."""
+    for name, comp in system.components.items():
+        Unit(name, comp.fmu)
+
+
 def runs(system):
-    """Whether the C master runs the SSP `system`: every component a native co-simulation
-    FMU with a binary for this platform (what Unit checks)."""
+    """Whether the C master runs the SSP `system` (check)."""
     try:
-        for name, comp in system.components.items():
-            Unit(name, comp.fmu)
+        check(system)
     except EngineError:
         return False
     return True
@@ -286,6 +291,10 @@ class Unit:
         self.resources = res.as_uri() if self.version == 2 else str(res) + "/"
         self.vars = {v.name: v for v in md.modelVariables}
         self.parameters = [n for n, v in self.vars.items() if v.causality == "parameter"]
+        # (name, its qualified name, setter, value reference) of each parameter: starts()
+        # looks each up at every run
+        self.setters = [(n, f"{name}.{n}", TYPES.get(self.vars[n].type),
+                         self.vars[n].valueReference) for n in self.parameters]
 
     def vr(self, name):
         return self.vars[name].valueReference
@@ -294,17 +303,20 @@ class Unit:
         """[(type, value reference, value)] of this component's parameters among `values`,
         in the order and with the setters of fxsmc.engines.fmpy_master.Unit.set_values."""
         out = []
-        for name, value in systems.component_values(values, self.name,
-                                                    self.parameters).items():
-            v = self.vars[name]
-            kind = TYPES.get(v.type)
+        for name, qualified, kind, vr in self.setters:     # systems.value's lookup
+            if qualified in values:
+                value = values[qualified]
+            elif name in values:
+                value = values[name]
+            else:
+                continue
             if kind is None:
-                raise EngineError(f"--engine cmaster: {self.name}.{name}: a {v.type} "
+                raise EngineError(f"--engine cmaster: {qualified}: a {self.vars[name].type} "
                                   "parameter is not set by this master")
             if kind == INTEGER:
                 value = (value if isinstance(value, int) and not isinstance(value, bool)
                          else parameters.lookup(name).item_value(value))
-            out.append((kind, v.valueReference, float(value)))
+            out.append((kind, vr, float(value)))
         return out
 
 

@@ -189,6 +189,13 @@ class Engine:
                               f"{_either(having)} only; {spec.name} runs on its FMUs: "
                               f"--engine {_either(_names(lambda e: e.runs_fmus))}")
 
+    def check_fmus(self, system):
+        """EngineError naming a component of the SSP `system` (fxsmc.fmi.ssp.System) this
+        engine cannot run: a campaign checks it before its runs, each of which would fail
+        alike (an engine of native FMUs only and a pythonfmu component)."""
+        if self.native_only:
+            importlib.import_module(self.code).check(system)
+
     def check_given(self, given):
         """EngineError when `given` ({name or COMPONENT.NAME: value}, as --set gives them)
         asks for another value of a row this engine runs at its own (`forces`)."""
@@ -200,6 +207,8 @@ class Engine:
 
     def forced(self, values):
         """`values` with the rows this engine runs at its own value (`forces`) set to it."""
+        if not self.forces:
+            return dict(values)
         own = {row: forced for row, forced, _ in self.forces}
         return {k: own.get(k.rpartition(".")[2], x) for k, x in values.items()}
 

@@ -14,7 +14,7 @@ from fxsmc import resources
 from fxsmc.fmi.shared_library import NoLibrary, SharedLibrary  # noqa: F401  (callers catch it here)
 
 MASTER = "fmu_src/master"               # the master's C, relative to the source root
-FILES = ("master.h", "shortest_pow10.h", "shortest.h", "shortest.c", "master.c")
+FILES = ("master.h", "shortest_pow10.h", "shortest.h", "shortest.c", "pool.h", "pool.c", "master.c")
 
 
 def _fmi_headers():
