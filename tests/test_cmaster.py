@@ -358,12 +358,14 @@ def test_a_task_of_one_run_keeps_its_segfault_too(native_user_loops):
 def _forks():
     """The pids of this process's children that are copies of it (fork, no exec: its command
     line), e.g. the C master's batch processes; not a Dask cluster's spawned workers."""
-    mine, out = open("/proc/self/cmdline", "rb").read(), set()
+    def read(path):
+        with open(path, "rb") as fh:
+            return fh.read()
+    mine, out = read("/proc/self/cmdline"), set()
     for entry in os.listdir("/proc"):
         try:
-            with open(f"/proc/{entry}/stat") as fh:
-                ppid = int(fh.read().rpartition(")")[2].split()[1])
-            if ppid == os.getpid() and open(f"/proc/{entry}/cmdline", "rb").read() == mine:
+            ppid = int(read(f"/proc/{entry}/stat").rpartition(b")")[2].split()[1])
+            if ppid == os.getpid() and read(f"/proc/{entry}/cmdline") == mine:
                 out.add(int(entry))
         except (OSError, ValueError):
             continue                    # not a process, or it ended meanwhile
@@ -398,7 +400,8 @@ def test_the_batch_processes_outlive_their_batch_and_a_dead_one_is_replaced(
     assert campaign.run_batch(scenario, {"stop": 0.2}, batch, "cmaster", ssp=path,
                               processes=2) == first
     assert _forks() - before == kids
-    crash = [(k, dict(v, **{"msd.fault": int(k == "1")})) for k, v in batch]
+    # the crash early in a longer batch: its child's place has runs left for a new one
+    crash = [(str(i), {"msd.k": 5.0 + i, "msd.fault": int(i == 1)}) for i in range(16)]
     rows = {k: row for k, _, row in campaign.run_batch(scenario, {"stop": 1.0}, crash,
                                                        "cmaster", ssp=path, processes=2)}
     assert "signal 11" in rows["1"]["error"] and all(
@@ -425,14 +428,14 @@ def test_a_fork_of_the_process_makes_children_of_its_own(native_user_loops, tmp_
         try:
             rows = campaign.run_batch(scenario, {"stop": 0.2}, batch, "cmaster", ssp=path,
                                       processes=2)
-            os.write(write, json.dumps([rows, sorted(_forks() & kids)]).encode())
+            os.write(write, json.dumps([rows, len(_forks())]).encode())
         finally:
             os._exit(0)
     os.close(write)
     with os.fdopen(read, "rb") as fh:
-        rows, inherited = json.loads(fh.read())
+        rows, own = json.loads(fh.read())
     os.waitpid(pid, 0)
-    assert rows == json.loads(json.dumps(first)) and inherited == []
+    assert rows == json.loads(json.dumps(first)) and own == 2     # two children of its own
     assert campaign.run_batch(scenario, {"stop": 0.2}, batch, "cmaster", ssp=path,
                               processes=2) == first and kids <= _forks()
 
