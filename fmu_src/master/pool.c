@@ -136,10 +136,14 @@ static void serve(FxmPool *pool, int k, int fd)
     while (read_long(fd, &i)) {
         int broken;
         long answer;
+        ssize_t n;
         where[0] = where[1] = -1;
         broken = pool->job(pool->ctx, i, where);
         answer = broken ? -1 - i : i;
-        if (write(fd, &answer, sizeof answer) != (ssize_t)sizeof answer || broken)
+        do
+            n = write(fd, &answer, sizeof answer);
+        while (n < 0 && errno == EINTR);
+        if (n != (ssize_t)sizeof answer || broken)
             break;
     }
     _exit(0);
