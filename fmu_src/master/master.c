@@ -1015,8 +1015,6 @@ int fxm_run_batch(FxmMaster *m, int n_runs, const int *run_starts, const int *s_
     b.status = status;
     b.messages = messages;
     b.message_size = message_size;
-    for (i = 0; i < n_runs; i++)
-        status[i] = -1;
 #ifndef _WIN32
     if (isolate > 0 && n_runs > 0)
         return isolated(m, &b, isolate < FXM_MAX_PROCESSES ? isolate : FXM_MAX_PROCESSES,

@@ -57,7 +57,7 @@ struct FxmPool {
     FxmJob job;
     FxmWhere where;
     void *ctx;
-    unsigned char *shared;      /* p Slots, then the caller's bytes */
+    unsigned char *shared;      /* p Slots (64 bytes each), then the caller's bytes */
     size_t size, bytes;
     Child child[FXM_MAX_PROCESSES];
 };
@@ -71,11 +71,6 @@ static double now(void)
 
 static Slot *slot(FxmPool *pool, int k) { return (Slot *)pool->shared + k; }
 
-static size_t slots_size(int p)     /* p Slots, rounded up to keep doubles aligned */
-{
-    return ((size_t)p * sizeof(Slot) + 63) / 64 * 64;
-}
-
 FxmPool *fxm_pool_new(int p, size_t bytes, FxmJob job, FxmWhere where, void *ctx)
 {
     FxmPool *pool;
@@ -87,7 +82,7 @@ FxmPool *fxm_pool_new(int p, size_t bytes, FxmJob job, FxmWhere where, void *ctx
     pool->where = where;
     pool->ctx = ctx;
     pool->bytes = bytes;
-    pool->size = slots_size(p) + bytes;
+    pool->size = (size_t)p * sizeof(Slot) + bytes;
     pool->shared = mmap(NULL, pool->size, PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS,
                         -1, 0);
     if (pool->shared == MAP_FAILED) {
@@ -102,7 +97,7 @@ int fxm_pool_fits(const FxmPool *pool, int p, size_t bytes)
     return pool != NULL && pool->owner == getpid() && pool->p == p && pool->bytes >= bytes;
 }
 
-void *fxm_pool_memory(FxmPool *pool) { return pool->shared + slots_size(pool->p); }
+void *fxm_pool_memory(FxmPool *pool) { return (Slot *)pool->shared + pool->p; }
 
 /* -- a child ---------------------------------------------------------------------------------- */
 static int read_long(int fd, long *v)

@@ -1,6 +1,7 @@
 """`fxsmc bench`: microseconds per macro step of each engine on one scenario (median of
 several runs), and what one call of the native controller costs from a C host with no
 Python. A command that prints its figures, not a timed test."""
+import os
 import platform
 import re
 import statistics
@@ -331,7 +332,6 @@ def tune_times(path, set_name=None, budget=200, log=print):
     LocalCluster of a worker per core, its start counted), and whether the two made the same
     evaluations (runs.csv row for row). cma is imported first: its import (0.4-0.8 s, with
     matplotlib) is the same on both and no evaluation."""
-    import os
     from fxsmc import extras
     from fxsmc.campaigns import tune
     from fxsmc.fmi import ssp

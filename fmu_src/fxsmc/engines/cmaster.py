@@ -291,10 +291,6 @@ class Unit:
         self.resources = res.as_uri() if self.version == 2 else str(res) + "/"
         self.vars = {v.name: v for v in md.modelVariables}
         self.parameters = [n for n, v in self.vars.items() if v.causality == "parameter"]
-        # (name, its qualified name, setter, value reference) of each parameter: starts()
-        # looks each up at every run
-        self.setters = [(n, f"{name}.{n}", TYPES.get(self.vars[n].type),
-                         self.vars[n].valueReference) for n in self.parameters]
 
     def vr(self, name):
         return self.vars[name].valueReference
@@ -303,20 +299,17 @@ class Unit:
         """[(type, value reference, value)] of this component's parameters among `values`,
         in the order and with the setters of fxsmc.engines.fmpy_master.Unit.set_values."""
         out = []
-        for name, qualified, kind, vr in self.setters:     # systems.value's lookup
-            if qualified in values:
-                value = values[qualified]
-            elif name in values:
-                value = values[name]
-            else:
-                continue
+        for name, value in systems.component_values(values, self.name,
+                                                    self.parameters).items():
+            v = self.vars[name]
+            kind = TYPES.get(v.type)
             if kind is None:
-                raise EngineError(f"--engine cmaster: {qualified}: a {self.vars[name].type} "
+                raise EngineError(f"--engine cmaster: {self.name}.{name}: a {v.type} "
                                   "parameter is not set by this master")
             if kind == INTEGER:
                 value = (value if isinstance(value, int) and not isinstance(value, bool)
                          else parameters.lookup(name).item_value(value))
-            out.append((kind, vr, float(value)))
+            out.append((kind, v.valueReference, float(value)))
         return out
 
 
